@@ -1,0 +1,42 @@
+# User-space parts of FPGRay: the card model, libfpgray, tests, examples.
+# The kernel module (driver/) and QEMU (emulator/qemu/) have their own
+# builds, driven by the top-level Makefile.
+cmake_minimum_required(VERSION 3.18)
+project(FPGRay VERSION 1.0.0 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(FPGRAY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(FPGRAY_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FPGRAY_BUILD_EXAMPLES "Build the examples" ON)
+set(FPGRAY_SCENES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes"
+    CACHE PATH "Directory with the test meshes")
+
+add_compile_options(-Wall -Wextra -Wshadow)
+if(FPGRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(Threads REQUIRED)
+
+add_subdirectory(emulator/core)
+add_subdirectory(api)
+if(FPGRAY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FPGRAY_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/examples/CMakeLists.txt")
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,46 @@
+# FPGRay: top-level build. `make demo` is the main job, `make test` runs
+# every test; both install what they need first (scripts/setup-deps.sh).
+BUILD   ?= build
+RELEASE := $(BUILD)/release
+ASAN    := $(BUILD)/asan
+CMAKE_FLAGS ?=
+JOBS    ?= $(shell nproc)
+
+.PHONY: all deps build test test-host test-asan demo bench install clean
+
+all: build
+
+deps:
+	@scripts/setup-deps.sh host
+
+$(RELEASE)/build.ninja: | deps
+	cmake -S . -B $(RELEASE) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo $(CMAKE_FLAGS)
+
+build: deps $(RELEASE)/build.ninja
+	cmake --build $(RELEASE) -j $(JOBS)
+
+# The card model's tests again under AddressSanitizer and UBSan.
+$(ASAN)/build.ninja: | deps
+	cmake -S . -B $(ASAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	      -DFPGRAY_SANITIZE=ON -DFPGRAY_BUILD_EXAMPLES=OFF $(CMAKE_FLAGS)
+
+test-asan: deps $(ASAN)/build.ninja
+	cmake --build $(ASAN) -j $(JOBS) --target test_core
+	cd $(ASAN) && ctest -L core --output-on-failure -j $(JOBS)
+
+test-host: build
+	cd $(RELEASE) && ctest --output-on-failure -j $(JOBS)
+
+test: test-host test-asan
+
+demo: build
+	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
+
+bench: build
+	$(RELEASE)/tests/bench/fpgray-bench
+
+install: build
+	cmake --install $(RELEASE) $(if $(PREFIX),--prefix $(PREFIX),)
+
+clean:
+	rm -rf $(BUILD)

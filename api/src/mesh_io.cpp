@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: MIT
+// Mesh input: OBJ through tinyobjloader (it keeps faces in file order
+// across groups and materials; assimp's OBJ importer regroups faces by
+// material), PLY and OFF through assimp. Polygons are fan-triangulated here,
+// not by the libraries, so primitive ids are (polygon order, fan order).
+#include "fpgray/mesh.hpp"
+
+#include <assimp/cimport.h>
+#include <assimp/scene.h>
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <memory>
+
+#include "fpgray/error.hpp"
+
+namespace fpgray {
+namespace {
+
+[[noreturn]] void fail(const std::string &path, const std::string &why)
+{
+    throw Error(ErrorCode::MeshFormat, path + ": " + why);
+}
+
+std::string extension(const std::string &path)
+{
+    auto dot = path.find_last_of('.');
+    if (dot == std::string::npos)
+        return "";
+    std::string ext = path.substr(dot + 1);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext;
+}
+
+void check_readable(const std::string &path)
+{
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        throw Error(ErrorCode::MeshFormat, path + ": cannot open", errno);
+}
+
+void add_fan(Mesh &m, const uint32_t *poly, size_t n)
+{
+    for (size_t k = 1; k + 1 < n; ++k) {
+        m.indices.push_back(poly[0]);
+        m.indices.push_back(poly[k]);
+        m.indices.push_back(poly[k + 1]);
+    }
+}
+
+Mesh load_obj(const std::string &path)
+{
+    tinyobj::ObjReaderConfig cfg;
+    cfg.triangulate = false;
+    cfg.vertex_color = false;
+    cfg.mtl_search_path = "";
+    tinyobj::ObjReader reader;
+    if (!reader.ParseFromFile(path, cfg))
+        fail(path, reader.Error().empty() ? "not a readable OBJ file"
+                                          : reader.Error());
+    Mesh m;
+    const auto &verts = reader.GetAttrib().vertices;
+    m.positions.assign(verts.begin(), verts.end());
+    const size_t nv = m.vertex_count();
+    std::vector<uint32_t> poly;
+    for (const auto &shape : reader.GetShapes()) {
+        size_t at = 0;
+        for (unsigned fv : shape.mesh.num_face_vertices) {
+            poly.clear();
+            for (unsigned k = 0; k < fv; ++k) {
+                int vi = shape.mesh.indices[at + k].vertex_index;
+                if (vi < 0 || size_t(vi) >= nv)
+                    fail(path, "face refers to a vertex that does not exist");
+                poly.push_back(uint32_t(vi));
+            }
+            at += fv;
+            add_fan(m, poly.data(), poly.size());
+        }
+    }
+    return m;
+}
+
+Mesh load_with_assimp(const std::string &path)
+{
+    // No post-processing: no triangulation, no vertex joining, no reordering.
+    std::unique_ptr<const aiScene, void (*)(const aiScene *)> scene(
+        aiImportFile(path.c_str(), 0), aiReleaseImport);
+    if (!scene)
+        fail(path, aiGetErrorString());
+    Mesh m;
+    std::vector<uint32_t> poly;
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+        const aiMesh *am = scene->mMeshes[i];
+        const uint32_t base = uint32_t(m.vertex_count());
+        for (unsigned v = 0; v < am->mNumVertices; ++v) {
+            m.positions.push_back(am->mVertices[v].x);
+            m.positions.push_back(am->mVertices[v].y);
+            m.positions.push_back(am->mVertices[v].z);
+        }
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+            const aiFace &face = am->mFaces[f];
+            poly.clear();
+            for (unsigned k = 0; k < face.mNumIndices; ++k) {
+                if (face.mIndices[k] >= am->mNumVertices)
+                    fail(path, "face refers to a vertex that does not exist");
+                poly.push_back(base + face.mIndices[k]);
+            }
+            add_fan(m, poly.data(), poly.size());
+        }
+    }
+    return m;
+}
+
+const char kMeshMagic[8] = {'R', 'T', 'M', 'E', 'S', 'H', '1', '\0'};
+
+Mesh load_bin(const std::string &path)
+{
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        throw Error(ErrorCode::MeshFormat, path + ": cannot open", errno);
+    char magic[8];
+    uint32_t nv = 0, nt = 0;
+    f.read(magic, 8);
+    f.read(reinterpret_cast<char *>(&nv), 4);
+    f.read(reinterpret_cast<char *>(&nt), 4);
+    if (!f || std::memcmp(magic, kMeshMagic, 8) != 0)
+        fail(path, "not an RTMESH1 file");
+    f.seekg(0, std::ios::end);
+    const auto size = uint64_t(f.tellg());
+    if (size != 16 + 12ull * nv + 12ull * nt)
+        fail(path, "RTMESH1 size does not match its header");
+    f.seekg(16);
+    Mesh m;
+    m.positions.resize(size_t(nv) * 3);
+    m.indices.resize(size_t(nt) * 3);
+    f.read(reinterpret_cast<char *>(m.positions.data()), std::streamsize(12ull * nv));
+    f.read(reinterpret_cast<char *>(m.indices.data()), std::streamsize(12ull * nt));
+    if (!f)
+        fail(path, "truncated RTMESH1 file");
+    for (uint32_t i : m.indices)
+        if (i >= nv)
+            fail(path, "triangle refers to a vertex that does not exist");
+    return m;
+}
+
+}  // namespace
+
+Mesh load_mesh(const std::string &path)
+{
+    check_readable(path);
+    const std::string ext = extension(path);
+    Mesh m;
+    if (ext == "obj")
+        m = load_obj(path);
+    else if (ext == "ply" || ext == "off")
+        m = load_with_assimp(path);
+    else if (ext == "bin")
+        m = load_bin(path);
+    else
+        fail(path, "unknown mesh format '" + ext + "' (OBJ, PLY, OFF or RTMESH1 .bin)");
+    if (m.triangle_count() == 0)
+        fail(path, "no triangles");
+    return m;
+}
+
+void save_mesh_bin(const Mesh &mesh, const std::string &path)
+{
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f)
+        throw Error(ErrorCode::System, path + ": cannot create", errno);
+    const uint32_t nv = uint32_t(mesh.vertex_count());
+    const uint32_t nt = uint32_t(mesh.triangle_count());
+    f.write(kMeshMagic, 8);
+    f.write(reinterpret_cast<const char *>(&nv), 4);
+    f.write(reinterpret_cast<const char *>(&nt), 4);
+    f.write(reinterpret_cast<const char *>(mesh.positions.data()), std::streamsize(12ull * nv));
+    f.write(reinterpret_cast<const char *>(mesh.indices.data()), std::streamsize(12ull * nt));
+    if (!f)
+        throw Error(ErrorCode::System, path + ": write failed", errno);
+}
+
+}  // namespace fpgray

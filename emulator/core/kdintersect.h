@@ -1,0 +1,58 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * kdintersect (thesis 4.2, 4.3, 4.7.3): one ray against the k-d tree of a
+ * scene slot in card RAM. Pure function of (RAM, slot, ray); safe for any
+ * RAM content: every fetch is bounds-checked, the stack has the card's 85
+ * entries, and the number of steps per ray is bounded.
+ */
+#ifndef FPGRAY_KDINTERSECT_H
+#define FPGRAY_KDINTERSECT_H
+
+#include <stdint.h>
+
+#include "fpgray/hw.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct fpg_ram {
+	const struct fpg_block *lines;
+	uint64_t nlines;
+};
+
+/* A scene slot as set by CHGSCN. */
+struct fpg_scene {
+	int valid;
+	float bmin[3], bmax[3];
+	uint32_t root_node;
+	struct fpg_node root; /* the root as given by CHGSCN, not fetched */
+	uint32_t node_base, prim_base, primidx_base;
+};
+
+enum fpg_kd_mode {
+	FPG_KD_NEAREST = 0,  /* KdINT, KdINTB */
+	FPG_KD_ANY = 1,      /* KdOCC: pbrt's IntersectP */
+};
+
+struct fpg_kd_result {
+	int hit;
+	float t;            /* hit distance, or the ray's tmax on a miss */
+	uint32_t prim;      /* 0-based triangle id, valid if hit */
+	float b1, b2;       /* barycentrics of vertices 1 and 2 */
+	uint32_t error;     /* FPG_RAYERR_* */
+	uint32_t steps;     /* node visits + triangle tests (statistics) */
+};
+
+void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
+		      const struct inIntersectRay *in, enum fpg_kd_mode mode,
+		      struct fpg_kd_result *res);
+
+/* Fetch one vertex line as floats; 0 if out of range. */
+int fpg_ram_vertex(const struct fpg_ram *ram, uint64_t line, float v[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* FPGRAY_KDINTERSECT_H */

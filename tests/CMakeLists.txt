@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared test helpers: the brute-force oracle, the comparator, ray
+# generation, a test-only k-d tree and a rig that drives the card model.
+add_library(fpgray_test_support STATIC
+  support/brute_force.cpp
+  support/compare.cpp
+  support/rays.cpp
+  support/median_tree.cpp
+  support/card_rig.cpp)
+target_include_directories(fpgray_test_support PUBLIC support)
+target_compile_definitions(fpgray_test_support PUBLIC
+  FPGRAY_SCENES_DIR="${FPGRAY_SCENES_DIR}")
+target_link_libraries(fpgray_test_support PUBLIC fpgray_core fpgray_mesh GTest::gtest)
+
+add_executable(test_core
+  core/test_schedule.cpp
+  core/test_protocol.cpp
+  core/test_registers.cpp
+  core/test_triangle.cpp
+  core/test_kdintersect.cpp
+  core/test_functions.cpp
+  core/test_bad_input.cpp)
+target_link_libraries(test_core PRIVATE fpgray_test_support GTest::gtest_main)
+gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/api/CMakeLists.txt")
+  add_subdirectory(api)
+endif()
