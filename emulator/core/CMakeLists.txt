@@ -1,13 +1,19 @@
 # The card model: C11, libc and threads only. No FMA contraction, no
-# fast-math: kdintersect must give pbrt's bits.
-add_library(fpgray_core STATIC
+# fast-math: kdintersect must give pbrt's bits. The objects go into
+# libfpgray (its in-process card) and into a static library for the tests.
+add_library(fpgray_core_obj OBJECT
   card.c
   functions.c
   geometry.c
   kdintersect.c
   workers.c)
+target_include_directories(fpgray_core_obj
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+          $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_compile_options(fpgray_core_obj PRIVATE -ffp-contract=off -fno-fast-math -Wpedantic)
+
+add_library(fpgray_core STATIC $<TARGET_OBJECTS:fpgray_core_obj>)
 target_include_directories(fpgray_core
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
           $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_compile_options(fpgray_core PRIVATE -ffp-contract=off -fno-fast-math -Wpedantic)
 target_link_libraries(fpgray_core PUBLIC Threads::Threads m)

@@ -71,7 +71,7 @@ std::string CompareStats::summary() const
 {
     std::ostringstream s;
     s << rays << " rays, " << hits << " hits, " << ties << " ties, " << grazes << " grazes, "
-      << guarded << " within pbrt's t guard, " << failures << " failed, max |dt|/t " << max_rel_dt;
+      << guarded << " within pbrt's t guard, " << near_origin << " near-origin t, " << failures << " failed, max |dt|/t " << max_rel_dt;
     for (const auto &f : failed)
         s << "\n  " << f;
     return s.str();
@@ -98,8 +98,16 @@ void compare_one(const fpgray::Mesh &mesh, const TestRay &ray, const Observed &g
         const double rel = std::fabs(double(got.t) - ref.t) / ref.t;
         if (got.prim == ref.prim) {
             st.max_rel_dt = std::max(st.max_rel_dt, rel);
-            if (!(rel <= tol.rel_t))
+            // |dt|/t <= 1e-5; a hit much nearer than the origin's magnitude
+            // cannot be that exact in float (the origin itself is only
+            // known to an ulp): there |dt| may be 8 ulps of the origin
+            const double o = std::max({std::fabs(ray.o[0]), std::fabs(ray.o[1]),
+                                       std::fabs(ray.o[2])});
+            const double slack = std::ldexp(o, -20);
+            if (!(std::fabs(double(got.t) - ref.t) <= tol.rel_t * ref.t + slack))
                 fail("same triangle, t differs");
+            else if (rel > tol.rel_t)
+                st.near_origin++;
             return;
         }
         if (rel <= tol.rel_t) {

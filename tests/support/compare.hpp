@@ -31,7 +31,7 @@ struct Tolerance {
 };
 
 struct CompareStats {
-    size_t rays = 0, hits = 0, ties = 0, grazes = 0, guarded = 0, failures = 0;
+    size_t rays = 0, hits = 0, ties = 0, grazes = 0, guarded = 0, near_origin = 0, failures = 0;
     double max_rel_dt = 0;
     std::vector<std::string> failed;  // the first few, for the log
 

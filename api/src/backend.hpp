@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// What the library needs from a card, whatever carries it: the in-process
+// card model or the kernel driver. Both run the driver's contract: one
+// transfer (command, arg, read/write patterns, offset, source, destination)
+// in 1024-block periods per include/fpgray/schedule.h.
+#ifndef FPGRAY_BACKEND_HPP
+#define FPGRAY_BACKEND_HPP
+
+#include <memory>
+#include <string>
+
+#include "fpgray/fpgray.hpp"
+
+namespace fpgray {
+
+class Backend {
+public:
+    virtual ~Backend() = default;
+    // Throws Error: InvalidArgument for a transfer the schedule refuses,
+    // DeviceError with the card's new error bits, Timeout, System.
+    virtual void transfer(const Transfer &t) = 0;
+    virtual uint32_t read_register(uint32_t word) = 0;
+    virtual void reset() = 0;
+    virtual DeviceInfo info() = 0;
+};
+
+// "emu" or "emu:key=value,...": threads, functions, ram_mib, outbuf
+std::unique_ptr<Backend> make_emu_backend(const std::string &spec);
+// a character device of fpgray.ko
+std::unique_ptr<Backend> make_kernel_backend(const std::string &path);
+
+// Error bits that fail a transfer (the others are per ray or informational).
+constexpr uint32_t kFatalCardErrors = FPG_ERR_BAD_COMMAND | FPG_ERR_MEM_RANGE | FPG_ERR_BAD_SCENE |
+                                      FPG_ERR_OVERFLOW | FPG_ERR_WATCHDOG | FPG_ERR_DMA;
+
+std::string describe_card_errors(uint32_t bits);
+const char *schedule_error(int rc);
+
+}  // namespace fpgray
+
+#endif

@@ -1,0 +1,232 @@
+// SPDX-License-Identifier: MIT
+// The in-process card: emulator/core behind the same transfer contract as
+// the kernel driver, running the same period schedule.
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "backend.hpp"
+#include "fpgray/schedule.h"
+#include "fpgray_card.h"
+
+namespace fpgray {
+
+std::string describe_card_errors(uint32_t bits)
+{
+    static const char *names[] = {"bad command", "RAM range", "bad scene", "ray error",
+                                  "output buffer overflow", "not synthesized", "watchdog reset",
+                                  "unused", "DMA error"};
+    std::string s;
+    for (unsigned i = 0; i < sizeof(names) / sizeof(names[0]); ++i)
+        if (bits & (1u << i))
+            s += (s.empty() ? "" : ", ") + std::string(names[i]);
+    return s;
+}
+
+const char *schedule_error(int rc)
+{
+    switch (rc) {
+    case FPG_SCHED_E_UNITS: return "unit count must be 1 .. 16,777,215";
+    case FPG_SCHED_E_PATTERN: return "read and write pattern must be 0 .. 255 and not both 0";
+    case FPG_SCHED_E_OFFSET: return "write-after-read offset is beyond the transfer";
+    case FPG_SCHED_E_OVERFLOW: return "the card's output buffer would overflow (offset too large)";
+    default: return "bad transfer";
+    }
+}
+
+namespace {
+
+uint64_t now_ns()
+{
+    return uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch())
+                        .count());
+}
+
+fpg_card_config parse_spec(const std::string &spec)
+{
+    fpg_card_config cfg;
+    fpg_card_config_default(&cfg);
+    cfg.threads = std::max(1u, std::min(16u, std::thread::hardware_concurrency()));
+    if (const char *t = std::getenv("FPGRAY_EMU_THREADS"))
+        cfg.threads = unsigned(std::max(1L, std::strtol(t, nullptr, 10)));
+    auto colon = spec.find(':');
+    if (colon == std::string::npos)
+        return cfg;
+    std::stringstream ss(spec.substr(colon + 1));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        auto eq = item.find('=');
+        if (eq == std::string::npos)
+            throw Error(ErrorCode::NoDevice, "emu option '" + item + "' is not key=value");
+        const std::string key = item.substr(0, eq), val = item.substr(eq + 1);
+        char *end = nullptr;
+        const unsigned long long v = std::strtoull(val.c_str(), &end, 0);
+        if (val.empty() || *end)
+            throw Error(ErrorCode::NoDevice, "emu option '" + key + "' needs a number");
+        if (key == "threads")
+            cfg.threads = unsigned(v);
+        else if (key == "functions")
+            cfg.functions = uint32_t(v);
+        else if (key == "ram_mib")
+            cfg.ram_lines = uint64_t(v) * 1024 * 1024 / 16;
+        else if (key == "outbuf")
+            cfg.outbuf_blocks = uint32_t(v);
+        else
+            throw Error(ErrorCode::NoDevice, "unknown emu option '" + key +
+                                                 "' (threads, functions, ram_mib, outbuf)");
+    }
+    return cfg;
+}
+
+class EmuBackend : public Backend {
+public:
+    explicit EmuBackend(const std::string &spec) : spec_(spec)
+    {
+        fpg_card_config cfg = parse_spec(spec);
+        card_ = fpg_card_new(&cfg, now_ns());
+        if (!card_)
+            throw Error(ErrorCode::NoDevice, "emu: the card configuration is out of range or "
+                                             "memory is short (" + spec + ")");
+        zeros_.resize(FPG_DMA_PERIOD_BLOCKS);
+        std::memset(zeros_.data(), 0, zeros_.size() * sizeof(fpg_block));
+        scratch_.resize(FPG_DMA_PERIOD_BLOCKS);
+    }
+    ~EmuBackend() override { fpg_card_free(card_); }
+
+    void transfer(const Transfer &t) override
+    {
+        fpg_sched s;
+        const int rc = fpg_sched_init(&s, t.command, t.read_pattern, t.write_pattern, t.offset,
+                                      reg(FPG_REG_OUTBUF_SIZE));
+        if (rc != FPG_SCHED_OK)
+            throw Error(ErrorCode::InvalidArgument, schedule_error(rc));
+        if ((s.in_blocks > 1 && !t.src) || (s.out_blocks && !t.dst))
+            throw Error(ErrorCode::InvalidArgument, "transfer: null source or destination");
+        const auto *src = static_cast<const fpg_block *>(t.src);
+        auto *dst = static_cast<fpg_block *>(t.dst);
+        const uint32_t err_before = reg(FPG_REG_ERROR);
+
+        fpg_block cmd{};
+        cmd.w[0] = t.command;
+        cmd.w[1] = t.arg;
+        fpg_sched_iter it{};
+        fpg_period rd{}, wr{};
+        while (fpg_sched_next(&s, &it, &rd, &wr)) {
+            // one lock per period: register reads from other threads get in
+            std::lock_guard<std::mutex> lock(card_lock_);
+            fpg_card_tick(card_, now_ns());
+            if (rd.active)
+                send_period(rd, cmd, src);
+            if (wr.active)
+                receive_period(wr, dst);
+        }
+        std::lock_guard<std::mutex> lock(card_lock_);
+        const uint32_t err = fpg_card_read_register(card_, FPG_REG_ERROR);
+        const uint32_t fresh = err & ~err_before & kFatalCardErrors;
+        const uint32_t stale = fpg_card_read_register(card_, FPG_REG_FINISHED);
+        if (fresh) {
+            fpg_card_mmio_write(card_, FPG_REG_OFFSET(FPG_REG_ERROR), fresh);
+            throw Error(ErrorCode::DeviceError,
+                        "transfer failed: " + describe_card_errors(fresh), 0, fresh);
+        }
+        if (stale) {
+            // the write pattern was too small for what the operation answers:
+            // drain, so the next transfer is not shifted, and say so
+            std::vector<fpg_block> junk(stale);
+            fpg_card_read(card_, junk.data(), junk.size());
+            throw Error(ErrorCode::InvalidArgument,
+                        "transfer left " + std::to_string(stale) +
+                            " result blocks unread: write pattern too small for the operation");
+        }
+    }
+
+    uint32_t read_register(uint32_t word) override { return reg(word); }
+
+    void reset() override
+    {
+        std::lock_guard<std::mutex> lock(card_lock_);
+        fpg_card_mmio_write(card_, FPG_RST_RESET, FPG_RESET_KEY);
+        const uint32_t ack = fpg_card_mmio_read(card_, FPG_RST_RESET);
+        if (ack != FPG_RESET_ACK)
+            throw Error(ErrorCode::DeviceError, "reset not acknowledged (read 0x" +
+                                                    to_hex(ack) + ")");
+        // the model is ready at once: no 500 ms settle time as on hardware
+    }
+
+    DeviceInfo info() override
+    {
+        DeviceInfo i;
+        i.name = spec_;
+        i.backend = "in-process card model";
+        i.hw_version = reg(FPG_REG_VERSION);
+        i.functions = reg(FPG_REG_FUNCTIONS);
+        i.ram_lines = reg(FPG_REG_RAM_LINES);
+        i.outbuf_blocks = reg(FPG_REG_OUTBUF_SIZE);
+        i.resets = reg(FPG_REG_RESETS);
+        return i;
+    }
+
+private:
+    static std::string to_hex(uint32_t v)
+    {
+        std::ostringstream s;
+        s << std::hex << v;
+        return s.str();
+    }
+
+    uint32_t reg(uint32_t word)
+    {
+        std::lock_guard<std::mutex> lock(card_lock_);
+        return fpg_card_read_register(card_, word);
+    }
+
+    void write_all(const fpg_block *b, size_t n)
+    {
+        if (fpg_card_write(card_, b, n) != n)
+            throw Error(ErrorCode::Timeout, "the card does not take input (hung)");
+    }
+
+    void send_period(const fpg_period &p, const fpg_block &cmd, const fpg_block *src)
+    {
+        size_t n = p.data_blocks;
+        if (p.first_block == 0) {
+            write_all(&cmd, 1);
+            if (n > 1)
+                write_all(src, n - 1);
+        } else {
+            write_all(src + (p.first_block - 1), n);
+        }
+        if (n < FPG_DMA_PERIOD_BLOCKS)  // the last period is padded
+            write_all(zeros_.data(), FPG_DMA_PERIOD_BLOCKS - n);
+    }
+
+    void receive_period(const fpg_period &p, fpg_block *dst)
+    {
+        fpg_block *to = dst + p.first_block;
+        const bool whole = p.data_blocks == FPG_DMA_PERIOD_BLOCKS;
+        fpg_block *buf = whole ? to : scratch_.data();
+        if (fpg_card_read(card_, buf, FPG_DMA_PERIOD_BLOCKS) != FPG_DMA_PERIOD_BLOCKS)
+            throw Error(ErrorCode::Timeout, "the card did not deliver its results (hung)");
+        if (!whole)  // crop the empty words after the last result
+            std::memcpy(to, buf, p.data_blocks * sizeof(fpg_block));
+    }
+
+    std::string spec_;
+    fpg_card *card_ = nullptr;
+    std::mutex card_lock_;
+    std::vector<fpg_block> zeros_, scratch_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_emu_backend(const std::string &spec)
+{
+    return std::make_unique<EmuBackend>(spec);
+}
+
+}  // namespace fpgray

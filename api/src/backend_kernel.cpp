@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// The kernel backend: fpgray.ko's character device and its ioctls
+// (include/fpgray/ioctl.h). The driver runs the schedule; this only passes
+// the transfer through and turns -errno into clear errors.
+#include <fcntl.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "backend.hpp"
+#include "fpgray/ioctl.h"
+
+namespace fpgray {
+namespace {
+
+class KernelBackend : public Backend {
+public:
+    explicit KernelBackend(const std::string &path) : path_(path)
+    {
+        fd_ = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+        if (fd_ < 0)
+            throw Error(ErrorCode::NoDevice,
+                        path + ": cannot open" +
+                            (errno == ENOENT ? " (is fpgray.ko loaded and a card present?)" : ""),
+                        errno);
+        fpgray_info in{};
+        if (::ioctl(fd_, FPGRAY_IOC_INFO, &in) < 0) {
+            const int e = errno;
+            ::close(fd_);
+            throw Error(ErrorCode::NoDevice, path + ": not an FPGRay device", e);
+        }
+        if (in.abi_version != FPGRAY_ABI_VERSION) {
+            ::close(fd_);
+            throw Error(ErrorCode::NoDevice, path + ": driver ABI " +
+                                                 std::to_string(in.abi_version) +
+                                                 ", library ABI " +
+                                                 std::to_string(FPGRAY_ABI_VERSION));
+        }
+    }
+    ~KernelBackend() override { ::close(fd_); }
+
+    void transfer(const Transfer &t) override
+    {
+        fpgray_transfer x{};
+        x.command = t.command;
+        x.arg = t.arg;
+        x.read_pattern = t.read_pattern;
+        x.write_pattern = t.write_pattern;
+        x.offset = t.offset;
+        x.src = uint64_t(uintptr_t(t.src));
+        x.dst = uint64_t(uintptr_t(t.dst));
+        if (::ioctl(fd_, FPGRAY_IOC_TRANSFER, &x) < 0) {
+            const int e = errno;
+            const ErrorCode c = e == EINVAL      ? ErrorCode::InvalidArgument
+                                : e == ETIMEDOUT ? ErrorCode::Timeout
+                                : e == ENODEV    ? ErrorCode::NoDevice
+                                : (e == EIO || e == EOVERFLOW) ? ErrorCode::DeviceError
+                                                               : ErrorCode::System;
+            throw Error(c, path_ + ": transfer failed" +
+                               (x.card_error ? ": " + describe_card_errors(x.card_error) : ""),
+                        e, x.card_error);
+        }
+    }
+
+    uint32_t read_register(uint32_t word) override
+    {
+        fpgray_reg r{};
+        r.word = word;
+        if (::ioctl(fd_, FPGRAY_IOC_READ_REG, &r) < 0)
+            throw Error(ErrorCode::System, path_ + ": register read", errno);
+        return r.value;
+    }
+
+    void reset() override
+    {
+        if (::ioctl(fd_, FPGRAY_IOC_RESET) < 0)
+            throw Error(errno == ETIMEDOUT ? ErrorCode::Timeout : ErrorCode::DeviceError,
+                        path_ + ": reset", errno);
+    }
+
+    DeviceInfo info() override
+    {
+        fpgray_info in{};
+        if (::ioctl(fd_, FPGRAY_IOC_INFO, &in) < 0)
+            throw Error(ErrorCode::System, path_ + ": info", errno);
+        DeviceInfo i;
+        i.name = path_;
+        i.backend = "kernel driver";
+        i.hw_version = in.hw_version;
+        i.functions = in.functions;
+        i.ram_lines = in.ram_lines;
+        i.outbuf_blocks = in.outbuf_blocks;
+        i.resets = in.resets;
+        return i;
+    }
+
+private:
+    std::string path_;
+    int fd_ = -1;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_kernel_backend(const std::string &path)
+{
+    return std::make_unique<KernelBackend>(path);
+}
+
+}  // namespace fpgray

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: MIT
+// class FPGRay: the thesis' calls as thin wrappers over fpgray::Device's
+// transfer, with the thesis' conventions (int* blocks, 0/1 results).
+#include <cstdio>
+#include <cstring>
+
+#include "fpgray/FPGRay.h"
+#include "fpgray/fpgray.hpp"
+
+namespace {
+
+// Blocks per unit in and out of each operation (hw.h), for processRaw.
+bool op_patterns(uint32_t op, uint8_t *in, uint8_t *out)
+{
+    static const struct {
+        uint32_t op;
+        uint8_t in, out;
+    } table[] = {{FPG_OP_NOP, FPG_NOP_IN, FPG_NOP_OUT},
+                 {FPG_OP_INV, FPG_INV_IN, FPG_INV_OUT},
+                 {FPG_OP_LOAD, FPG_LOAD_IN, FPG_LOAD_OUT},
+                 {FPG_OP_STORE, FPG_STORE_IN, FPG_STORE_OUT},
+                 {FPG_OP_CHGSCN, FPG_CHGSCN_IN, FPG_CHGSCN_OUT},
+                 {FPG_OP_KDINT, FPG_KDINT_IN, FPG_KDINT_OUT},
+                 {FPG_OP_KDINTB, FPG_KDINTB_IN, FPG_KDINTB_OUT},
+                 {FPG_OP_KDOCC, FPG_KDOCC_IN, FPG_KDOCC_OUT},
+                 {FPG_OP_TRAV, FPG_TRAV_IN, FPG_TRAV_OUT},
+                 {FPG_OP_INTERTRI, FPG_INTERTRI_IN, FPG_INTERTRI_OUT},
+                 {FPG_OP_INTERTRIB, FPG_INTERTRIB_IN, FPG_INTERTRIB_OUT},
+                 {FPG_OP_INTERS, FPG_INTERS_IN, FPG_INTERS_OUT}};
+    for (const auto &e : table)
+        if (e.op == op) {
+            *in = e.in;
+            *out = e.out;
+            return true;
+        }
+    return false;
+}
+
+}  // namespace
+
+FPGRay::FPGRay() : FPGRay("") {}
+
+FPGRay::FPGRay(const char *device)
+{
+    try {
+        dev_ = std::make_unique<fpgray::Device>(device ? device : "");
+    } catch (const std::exception &e) {
+        error_ = e.what();
+    }
+}
+
+FPGRay::~FPGRay() = default;
+
+bool FPGRay::connected() { return bool(dev_); }
+
+int FPGRay::fail(const std::string &why)
+{
+    error_ = why;
+    return 1;
+}
+
+int FPGRay::resetFPGA(bool output)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    try {
+        dev_->reset();
+        if (output)
+            std::printf("FPGRay reset: resetter answered 0x%X\n", FPG_RESET_ACK);
+        return 0;
+    } catch (const std::exception &e) {
+        if (output)
+            std::printf("FPGRay reset failed: %s\n", e.what());
+        return fail(e.what());
+    }
+}
+
+int FPGRay::readRegister(int addr)
+{
+    if (!dev_) {
+        fail("not connected");
+        return -1;
+    }
+    try {
+        return int(dev_->read_register(uint32_t(addr)));
+    } catch (const std::exception &e) {
+        fail(e.what());
+        return -1;
+    }
+}
+
+int FPGRay::processFunc(int *dest, int *src, int numunits, uint8_t func, uint8_t read_pattern,
+                        uint8_t write_pattern, uint8_t writeafterreadoffset)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    if (numunits < 1 || uint32_t(numunits) > FPG_CMD_MAX_UNITS)
+        return fail("numunits must be 1 .. 16,777,215");
+    try {
+        fpgray::Transfer t;
+        t.command = FPG_CMD(func, uint32_t(numunits));
+        t.read_pattern = read_pattern;
+        t.write_pattern = write_pattern;
+        t.offset = writeafterreadoffset;
+        t.src = src;
+        t.dst = dest;
+        dev_->transfer(t);
+        return 0;
+    } catch (const std::exception &e) {
+        return fail(e.what());
+    }
+}
+
+int FPGRay::loadScene(int *src, int numunits)
+{
+    // the header block plus numunits data blocks
+    if (numunits < 0 || uint32_t(numunits) >= FPG_CMD_MAX_UNITS)
+        return fail("loadScene: numunits must be 0 .. 16,777,214");
+    return processFunc(nullptr, src, numunits + 1, FPG_OP_LOAD, FPG_LOAD_IN, FPG_LOAD_OUT, 0);
+}
+
+int FPGRay::storeRAM(int *dest, int address, int numunits)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    if (numunits < 1 || uint32_t(numunits) > FPG_CMD_MAX_UNITS || address < 0)
+        return fail("storeRAM: bad address or numunits");
+    try {
+        fpgray::Transfer t;
+        t.command = FPG_CMD(FPG_OP_STORE, uint32_t(numunits));
+        t.arg = uint32_t(address);
+        t.read_pattern = FPG_STORE_IN;
+        t.write_pattern = FPG_STORE_OUT;
+        t.offset = 0;
+        t.dst = dest;
+        dev_->transfer(t);
+        return 0;
+    } catch (const std::exception &e) {
+        return fail(e.what());
+    }
+}
+
+int FPGRay::processRaw(int *dest, int *src)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    if (!src)
+        return fail("processRaw: null source");
+    fpg_cmd_block cmd;
+    std::memcpy(&cmd, src, sizeof(cmd));
+    uint8_t in = 0, out = 0;
+    if (!op_patterns(FPG_CMD_OPCODE(cmd.command), &in, &out))
+        return fail("processRaw: unknown opcode in the command word");
+    try {
+        fpgray::Transfer t;
+        t.command = cmd.command;
+        t.arg = cmd.arg;
+        t.read_pattern = in;
+        t.write_pattern = out;
+        t.offset = 1;
+        t.src = src + 4;  // the units follow the command block
+        t.dst = dest;
+        dev_->transfer(t);
+        return 0;
+    } catch (const std::exception &e) {
+        return fail(e.what());
+    }
+}
+
+int FPGRay::traverseNode(int *dest, int *src, int numunits)
+{
+    return processFunc(dest, src, numunits, FPG_OP_TRAV, FPG_TRAV_IN, FPG_TRAV_OUT, 1);
+}
+
+int FPGRay::intersectPrimitive(int *dest, int *src, int numunits)
+{
+    return processFunc(dest, src, numunits, FPG_OP_INTERS, FPG_INTERS_IN, FPG_INTERS_OUT, 1);
+}
+
+int FPGRay::intersectTriangle(int *dest, int *src, int numunits)
+{
+    return processFunc(dest, src, numunits, FPG_OP_INTERTRI, FPG_INTERTRI_IN, FPG_INTERTRI_OUT, 1);
+}
+
+int FPGRay::kdIntersectChgScn(float worldspminx, float worldspminy, float worldspminz,
+                              float worldspmaxx, float worldspmaxy, float worldspmaxz,
+                              int rootnodeIndex, int rootnodeAboveChild, int primbaseaddr,
+                              float SplitPos, int primindicesbase, int SplitAxis)
+{
+    fpg_chgscn s{};
+    s.world_min[0] = worldspminx;
+    s.world_min[1] = worldspminy;
+    s.world_min[2] = worldspminz;
+    s.world_max[0] = worldspmaxx;
+    s.world_max[1] = worldspmaxy;
+    s.world_max[2] = worldspmaxz;
+    s.slot = 0;
+    s.flags = FPG_SCN_VALID;
+    // the thesis names the node array by its root's RAM line
+    s.node_base = uint32_t(rootnodeIndex);
+    s.root_node = 0;
+    std::memcpy(&s.root_word0, &SplitPos, 4);
+    s.root_flags = uint32_t(SplitAxis);
+    s.root_word2 = uint32_t(rootnodeAboveChild);
+    s.prim_base = uint32_t(primbaseaddr);
+    s.primidx_base = uint32_t(primindicesbase);
+    return processFunc(nullptr, reinterpret_cast<int *>(&s), 1, FPG_OP_CHGSCN, FPG_CHGSCN_IN,
+                       FPG_CHGSCN_OUT, 0);
+}
+
+int FPGRay::kdIntersect(int *dest, int *src, int numunits, int readafter)
+{
+    if (readafter < 0 || readafter > 255)
+        return fail("kdIntersect: readafter must be 0 .. 255");
+    return processFunc(dest, src, numunits, FPG_OP_KDINT, FPG_KDINT_IN, FPG_KDINT_OUT,
+                       uint8_t(readafter));
+}

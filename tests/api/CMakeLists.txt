@@ -1,0 +1,18 @@
+find_package(embree 3 REQUIRED)
+
+add_executable(test_api
+  test_builder.cpp
+  test_device_vs_embree.cpp
+  test_batches.cpp
+  test_thesis_api.cpp
+  test_api_robustness.cpp
+  ../support/embree_oracle.cpp)
+target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
+gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
+
+# Build a small outside program against an installed copy, with pkg-config
+# and with find_package(FPGRay), shared and static.
+add_test(NAME install_consumers
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../install/check_install.sh
+          ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../install)
+set_tests_properties(install_consumers PROPERTIES LABELS api)

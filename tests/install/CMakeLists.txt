@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.18)
+project(fpgray_consumer CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(FPGRay 1 REQUIRED)
+add_executable(consumer_shared consumer.cpp)
+target_link_libraries(consumer_shared PRIVATE FPGRay::fpgray)
+add_executable(consumer_static consumer.cpp)
+target_link_libraries(consumer_static PRIVATE FPGRay::fpgray_static)
