@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: MIT
+// make bench: single-threaded throughput, same rays, one run, side by side:
+// (a) the card model's KdINT alone, (b) the library on the in-process card
+// at several batch sizes, (c) Embree rtcIntersect1 / rtcIntersect16; and
+// the SAH build beside Embree's high-quality build.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "embree_oracle.hpp"
+#include "fpgray/fpgray.hpp"
+#include "fpgray_card.h"
+#include "rays.hpp"
+#include "scenes.hpp"
+
+using namespace fpgtest;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double secs(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+// (a): the model alone, the whole ray set in one command, no schedule
+double model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays)
+{
+    fpg_card_config cfg;
+    fpg_card_config_default(&cfg);
+    cfg.threads = 1;
+    cfg.outbuf_blocks = 1u << 24;
+    fpg_card *card = fpg_card_new(&cfg, 0);
+    fpg_chgscn scn;
+    auto img = cs.image(1, &scn);
+    std::vector<fpg_block> load(img.size() + 2, fpg_block{});
+    load[0].w[0] = FPG_CMD(FPG_OP_LOAD, img.size() + 1);
+    load[1].w[0] = 0;
+    std::memcpy(&load[2], img.data(), img.size() * 16);
+    fpg_card_write(card, load.data(), load.size());
+    std::vector<fpg_block> s(1 + 4);
+    std::memset(s.data(), 0, s.size() * 16);
+    s[0].w[0] = FPG_CMD(FPG_OP_CHGSCN, 1);
+    std::memcpy(&s[1], &scn, sizeof(scn));
+    fpg_card_write(card, s.data(), s.size());
+    std::vector<fpg_block> in(1 + 2 * rays.size(), fpg_block{});
+    in[0].w[0] = FPG_CMD(FPG_OP_KDINT, rays.size());
+    for (size_t i = 0; i < rays.size(); ++i) {
+        inIntersectRay r{uint32_t(i), rays[i].o[0], rays[i].o[1], rays[i].o[2], rays[i].d[0],
+                         rays[i].d[1], rays[i].d[2], {rays[i].tmax}};
+        std::memcpy(&in[1 + 2 * i], &r, 32);
+    }
+    std::vector<fpg_block> out(rays.size());
+    auto t0 = Clock::now();
+    fpg_card_write(card, in.data(), in.size());
+    fpg_card_read(card, out.data(), out.size());
+    double t = secs(t0);
+    fpg_card_free(card);
+    return double(rays.size()) / t;
+}
+
+double library(fpgray::Device &dev, const fpgray::Scene &sc, const std::vector<fpgray::Ray> &rays,
+               size_t batch)
+{
+    std::vector<fpgray::Hit> hits(rays.size());
+    auto t0 = Clock::now();
+    for (size_t at = 0; at < rays.size(); at += batch)
+        dev.intersect(sc, rays.data() + at, hits.data() + at, std::min(batch, rays.size() - at));
+    return double(rays.size()) / secs(t0);
+}
+
+double embree1(const EmbreeScene &e, const std::vector<TestRay> &rays)
+{
+    auto t0 = Clock::now();
+    volatile unsigned sink = 0;
+    for (const auto &r : rays)
+        sink = sink + e.intersect(r).prim;
+    return double(rays.size()) / secs(t0);
+}
+
+double embree16(const EmbreeScene &e, const std::vector<TestRay> &rays)
+{
+    auto t0 = Clock::now();
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (size_t at = 0; at < rays.size(); at += 16) {
+        for (int k = 0; k < 16; ++k) {
+            const size_t i = at + size_t(k);
+            valid[k] = i < rays.size() ? -1 : 0;
+            const TestRay &r = rays[std::min(i, rays.size() - 1)];
+            rh.ray.org_x[k] = r.o[0], rh.ray.org_y[k] = r.o[1], rh.ray.org_z[k] = r.o[2];
+            rh.ray.dir_x[k] = r.d[0], rh.ray.dir_y[k] = r.d[1], rh.ray.dir_z[k] = r.d[2];
+            rh.ray.tnear[k] = 0, rh.ray.tfar[k] = r.tmax, rh.ray.mask[k] = ~0u;
+            rh.ray.flags[k] = 0, rh.ray.time[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        rtcIntersect16(valid, e.scene(), &ctx, &rh);
+    }
+    return double(rays.size()) / secs(t0);
+}
+
+}  // namespace
+
+int main()
+{
+    std::printf("FPGRay benchmark: one thread everywhere; Mrays/s; ratios in brackets\n");
+    const size_t batches[] = {1, 16, 64, 256, 1024, 4096, 65536};
+    for (const char *name : {"stanford-bunny.obj", "sponza-dabrovic.obj"}) {
+        fpgray::Mesh mesh = fpgray::load_mesh(scene_path(name));
+        EmbreeScene embree(mesh);
+        auto t0 = Clock::now();
+        fpgray::CompiledScene cs = fpgray::compile_scene(mesh);
+        const double sah = secs(t0);
+        std::printf("\n%s: %zu triangles; SAH k-d build %.3f s (%zu nodes, depth %d), Embree "
+                    "high-quality build %.3f s: %.2fx Embree's time\n",
+                    name, mesh.triangle_count(), sah, cs.stats().nodes, cs.stats().depth,
+                    embree.build_seconds(), sah / embree.build_seconds());
+        auto primary = camera_rays(scene_camera(name, mesh), 256, 256);
+        auto ref = embree.intersect_all(primary);
+        auto secondary = bounce_rays(mesh, primary, ref, 3);
+        fpgray::Device dev("emu:threads=1");
+        fpgray::Scene sc = dev.upload(cs);
+        for (int pass = 0; pass < 2; ++pass) {
+            const auto &rays = pass ? secondary : primary;
+            std::vector<fpgray::Ray> api(rays.size());
+            for (size_t i = 0; i < rays.size(); ++i) {
+                std::memcpy(api[i].org, rays[i].o, 12);
+                std::memcpy(api[i].dir, rays[i].d, 12);
+                api[i].tmax = rays[i].tmax;
+            }
+            const double e1 = embree1(embree, rays), e16 = embree16(embree, rays);
+            const double a = model_alone(cs, rays);
+            std::printf("  %-9s %6zu rays | Embree rtcIntersect1 %7.2f  rtcIntersect16 %7.2f | "
+                        "(a) model KdINT %6.2f [%.2fx rtcIntersect1]\n",
+                        pass ? "secondary" : "primary", rays.size(), e1 / 1e6, e16 / 1e6, a / 1e6,
+                        a / e1);
+            std::printf("  (b) library, rays/batch:");
+            for (size_t b : batches) {
+                const double l = library(dev, sc, api, b);
+                std::printf("  %zu: %.2f [%.2fx a]", b, l / 1e6, l / a);
+            }
+            std::printf("\n");
+        }
+    }
+    return 0;
+}
