@@ -25,3 +25,19 @@ if(FPGRAY_BUILD_TESTS)
       "! $<TARGET_FILE:fpgray-render> --mesh /nonexistent.obj --quiet 2> err.txt && grep -q 'cannot open' err.txt && ! $<TARGET_FILE:fpgray-render> --spp x 2>/dev/null && ! $<TARGET_FILE:fpgray-render> --device gpu0 --quiet 2>/dev/null")
   set_tests_properties(render_backends_agree render_rejects_bad_input PROPERTIES LABELS examples)
 endif()
+
+foreach(hello hello_thesis hello_modern)
+  add_executable(${hello} hello/${hello}.cpp)
+  target_compile_definitions(${hello} PRIVATE FPGRAY_SCENES_DIR="${FPGRAY_SCENES_DIR}")
+  target_link_libraries(${hello} PRIVATE fpgray)
+  set_target_properties(${hello} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hello)
+endforeach()
+if(FPGRAY_BUILD_TESTS)
+  # the two rays aimed at the bunny hit, the one past it and the one away miss
+  add_test(NAME hello_thesis_prints_hits COMMAND hello_thesis)
+  set_tests_properties(hello_thesis_prints_hits PROPERTIES LABELS examples
+    PASS_REGULAR_EXPRESSION "0x19E5E7.*first_rays_rtmix_is_0\\.[0-9]+.*ray 100: hit triangle [0-9]+.*ray 101: hit triangle [0-9]+.*ray 102: miss.*ray 103: miss")
+  add_test(NAME hello_modern_prints_hits COMMAND hello_modern)
+  set_tests_properties(hello_modern_prints_hits PROPERTIES LABELS examples
+    PASS_REGULAR_EXPRESSION "ray 0: hit triangle [0-9]+.*occluded 1.*ray 1: hit.*ray 2: miss, occluded 0.*ray 3: miss, occluded 0")
+endif()

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // class FPGRay: the thesis' calls as thin wrappers over fpgray::Device's
 // transfer, with the thesis' conventions (int* blocks, 0/1 results).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -101,7 +102,12 @@ int FPGRay::processFunc(int *dest, int *src, int numunits, uint8_t func, uint8_t
         t.command = FPG_CMD(func, uint32_t(numunits));
         t.read_pattern = read_pattern;
         t.write_pattern = write_pattern;
-        t.offset = writeafterreadoffset;
+        // the thesis' code passes a fixed offset (kdIntersect(.., 2)) for
+        // any batch; an offset past the last read period means "write after
+        // all reads", so it is clamped here (the driver ABI refuses it)
+        const uint64_t periods =
+            (1 + uint64_t(numunits) * read_pattern + FPG_DMA_PERIOD_BLOCKS - 1) / FPG_DMA_PERIOD_BLOCKS;
+        t.offset = uint16_t(std::min<uint64_t>(writeafterreadoffset, periods));
         t.src = src;
         t.dst = dest;
         dev_->transfer(t);

@@ -67,9 +67,14 @@ TEST(ThesisApi, ProcessRawAndProcessFunc)
         ASSERT_EQ(dst[size_t(i)], ~src[size_t(i) + 4]);
     ASSERT_EQ(hw.processFunc(dst.data(), src.data() + 4, n, FPG_OP_NOP, 1, 1, 1), 0);
     EXPECT_EQ(std::memcmp(dst.data(), src.data() + 4, dst.size() * 4), 0);
-    // a schedule the card cannot hold is refused, with a reason
-    EXPECT_EQ(hw.processFunc(dst.data(), src.data() + 4, n, FPG_OP_NOP, 1, 1, 200), 1);
-    EXPECT_STRNE(hw.lastError(), "");
+    // an offset past the reads means "write after all reads" (clamped)
+    ASSERT_EQ(hw.processFunc(dst.data(), src.data() + 4, 10, FPG_OP_NOP, 1, 1, 200), 0);
+    EXPECT_EQ(std::memcmp(dst.data(), src.data() + 4, 160), 0);
+    // a schedule the card cannot hold is refused, with a reason: 20000
+    // results held before the first write, in an 8192-block buffer
+    std::vector<int> big(4 * 20000), out(4 * 20000);
+    EXPECT_EQ(hw.processFunc(out.data(), big.data(), 20000, FPG_OP_NOP, 1, 1, 40), 1);
+    EXPECT_NE(std::string(hw.lastError()).find("overflow"), std::string::npos) << hw.lastError();
 }
 
 TEST(ThesisApi, KdIntersectChgScnAndKdIntersectOnARealScene)

@@ -44,6 +44,8 @@ public:
     // src holds a command block (command word first), then the units; the
     // patterns come from the opcode's unit sizes.
     int processRaw(int *dest, int *src);
+    // writeafterreadoffset beyond the transfer's read periods is clamped to
+    // them (write after all reads), as the thesis' fixed offsets need.
     int processFunc(int *dest, int *src, int numunits, uint8_t func, uint8_t read_pattern,
                     uint8_t write_pattern, uint8_t writeafterreadoffset);
     int traverseNode(int *dest, int *src, int numunits);        // TRAV
