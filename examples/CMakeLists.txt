@@ -1,10 +1,15 @@
 find_package(embree 3 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+include(GoogleTest)
 
 # pieces several examples share: PNG output, a progress bar, the tracers
 add_library(fpgray_examples_common STATIC
   common/png_writer.cpp
-  common/tracers.cpp)
+  common/tracers.cpp
+  common/dump_io.cpp
+  common/verify.cpp
+  common/plot.cpp)
 target_include_directories(fpgray_examples_common PUBLIC common)
 target_link_libraries(fpgray_examples_common PUBLIC fpgray embree PNG::PNG)
 
@@ -40,4 +45,33 @@ if(FPGRAY_BUILD_TESTS)
   add_test(NAME hello_modern_prints_hits COMMAND hello_modern)
   set_tests_properties(hello_modern_prints_hits PROPERTIES LABELS examples
     PASS_REGULAR_EXPRESSION "ray 0: hit triangle [0-9]+.*occluded 1.*ray 1: hit.*ray 2: miss, occluded 0.*ray 3: miss, occluded 0")
+endif()
+
+pkg_check_modules(LIBPCI REQUIRED IMPORTED_TARGET libpci)
+add_executable(fpgray-dump dump/dump_main.cpp)
+add_executable(fpgray-synthbench synthbench/synthbench_main.cpp)
+add_executable(fpgray-info info/info_main.cpp)
+foreach(tool fpgray-dump fpgray-synthbench)
+  target_link_libraries(${tool} PRIVATE fpgray_examples_common)
+endforeach()
+target_include_directories(fpgray-info PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(fpgray-info PRIVATE PkgConfig::LIBPCI)
+set_target_properties(fpgray-dump fpgray-synthbench fpgray-info PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tools)
+install(TARGETS fpgray-render fpgray-dump fpgray-synthbench fpgray-info
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(FPGRAY_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  add_executable(test_tools ${PROJECT_SOURCE_DIR}/tests/examples/test_tools.cpp)
+  target_compile_definitions(test_tools PRIVATE
+    FPGRAY_DUMP="$<TARGET_FILE:fpgray-dump>"
+    FPGRAY_SYNTHBENCH="$<TARGET_FILE:fpgray-synthbench>"
+    FPGRAY_INFO="$<TARGET_FILE:fpgray-info>"
+    FPGRAY_RENDER="$<TARGET_FILE:fpgray-render>"
+    FPGRAY_HELLO="$<TARGET_FILE:hello_thesis>")
+  target_include_directories(test_tools PRIVATE common)
+  target_link_libraries(test_tools PRIVATE fpgray_test_support fpgray_examples_common GTest::gtest_main)
+  add_dependencies(test_tools fpgray-dump fpgray-synthbench fpgray-info fpgray-render hello_thesis)
+  gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
 endif()

@@ -214,14 +214,17 @@ int main(int argc, char **argv)
     }
     try {
         SceneDesc sc = mesh.empty() ? cornell_bunny(scenes) : generic(mesh);
+        // open the card first: a bad device is the whole message
+        std::unique_ptr<Tracer> card;
+        if (compare || backend == "fpgray")
+            card = make_fpgray_tracer(sc.mesh, device);
         std::printf("scene: %zu triangles, %dx%d, %d spp, max depth %d\n",
                     sc.mesh.triangle_count(), s.width, s.height, s.spp, s.max_depth);
         make_parent_dirs(out);
         const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
         std::vector<Run> runs;
-        if (compare || backend == "fpgray") {
-            auto tr = make_fpgray_tracer(sc.mesh, device);
-            runs.push_back(run(*tr, sc, s, quiet));
+        if (card) {
+            runs.push_back(run(*card, sc, s, quiet));
             write_png(out, s.width, s.height, to_rgb8(runs.back().img));
             std::printf("wrote %s\n", out.c_str());
         }
