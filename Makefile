@@ -6,7 +6,7 @@ ASAN    := $(BUILD)/asan
 CMAKE_FLAGS ?=
 JOBS    ?= $(shell nproc)
 
-.PHONY: all deps build test test-host test-asan demo bench install clean
+.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm vm demo bench install clean
 
 all: build
 
@@ -31,7 +31,14 @@ test-asan: deps $(ASAN)/build.ninja
 test-host: build
 	cd $(RELEASE) && ctest --output-on-failure -j $(JOBS)
 
-test: test-host test-asan
+# QEMU with -device fpgray, from Debian's qemu source package
+qemu: deps
+	emulator/qemu/build.sh $(BUILD)/qemu
+
+test-qemu: build qemu
+	tests/qemu/run-qtest.sh $(BUILD)
+
+test: test-host test-asan test-qemu
 
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare

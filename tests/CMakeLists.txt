@@ -34,3 +34,8 @@ find_package(embree 3 REQUIRED)
 add_executable(fpgray-bench bench/fpgray_bench.cpp support/embree_oracle.cpp)
 target_link_libraries(fpgray-bench PRIVATE fpgray fpgray_test_support embree)
 set_target_properties(fpgray-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+
+# data for the QEMU device's qtest (tests/qemu, emulator/qemu/fpgray-test.c)
+add_executable(fpgray-qtest-data qemu/make_qtest_data.cpp)
+target_link_libraries(fpgray-qtest-data PRIVATE fpgray fpgray_test_support)
+set_target_properties(fpgray-qtest-data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/qemu)

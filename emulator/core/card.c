@@ -729,6 +729,14 @@ static void card_reset(struct fpg_card *c, int by_watchdog)
 		c->reset_hook(c->reset_opaque, by_watchdog);
 }
 
+void fpg_card_power_cycle(struct fpg_card *c)
+{
+	card_reset(c, 0);
+	c->resets = 0;
+	c->reset_ack = 0;
+	c->wdt_enabled = 0;
+}
+
 void fpg_card_tick(struct fpg_card *c, uint64_t now_ns)
 {
 	if (now_ns > c->now_ns)

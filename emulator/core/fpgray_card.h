@@ -79,6 +79,10 @@ void fpg_card_mmio_write(struct fpg_card *card, uint32_t offset,
 /* Convenience: register by the thesis' word address (131072, ...). */
 uint32_t fpg_card_read_register(struct fpg_card *card, uint32_t word);
 
+/* Power-on state: a reset that also clears the reset counter, the
+ * acknowledge and the watchdog enable (a machine reset in QEMU). */
+void fpg_card_power_cycle(struct fpg_card *card);
+
 /* Advance card time (watchdog). Time never goes backwards. */
 void fpg_card_tick(struct fpg_card *card, uint64_t now_ns);
 

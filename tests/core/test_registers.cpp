@@ -110,6 +110,18 @@ TEST(Registers, ResetIsAcknowledgedCountedAndClearsTheCard)
     EXPECT_EQ(rig.reg(FPG_REG_RESETS), 2u);
 }
 
+TEST(Registers, PowerCycleClearsTheResetCount)
+{
+    CardRig rig;
+    mmio_w(rig, FPG_RST_RESET, FPG_RESET_KEY);
+    mmio_w(rig, FPG_RST_WDT_CTRL, 1);
+    EXPECT_EQ(rig.reg(FPG_REG_RESETS), 1u);
+    fpg_card_power_cycle(rig.card());
+    EXPECT_EQ(rig.reg(FPG_REG_RESETS), 0u);
+    EXPECT_EQ(mmio(rig, FPG_RST_RESET), FPG_EMPTY_WORD);
+    EXPECT_EQ(mmio(rig, FPG_RST_WDT_CTRL), 0u);
+}
+
 TEST(Registers, ResetDuringACommandReturnsToIdle)
 {
     CardRig rig;

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Build qemu-system-x86_64 with the FPGRay device from Debian's qemu source
+# package. The project's sources are linked (not copied) into the tree, so
+# an edit rebuilds in seconds; the tree and the build live under
+# build/qemu/ and are reused while the source package version is the same.
+# Nothing is downloaded except through apt.
+#
+# usage: emulator/qemu/build.sh [BUILD_DIR]   (default: build/qemu)
+# prints the path of the qemu-system-x86_64 it built on its last line.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+out=${1:-$root/build/qemu}
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+
+"$root/scripts/setup-deps.sh" qemu >&2
+
+# deb-src entries for the archive the machine already uses
+if ! apt-cache showsrc qemu 2>/dev/null | grep -q '^Version:'; then
+  src=/etc/apt/sources.list.d/fpgray-deb-src.sources
+  if [ ! -f "$src" ]; then
+    echo "build.sh: adding deb-src entries ($src)" >&2
+    if [ -f /etc/apt/sources.list.d/debian.sources ]; then
+      sed 's/^Types: deb$/Types: deb-src/' /etc/apt/sources.list.d/debian.sources > "$src"
+    else
+      printf 'Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm bookworm-updates\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' > "$src"
+    fi
+  fi
+  apt-get update -qq >&2
+fi
+ver=$(apt-cache showsrc qemu | sed -n 's/^Version: //p' | sort -V | tail -n 1)
+[ -n "$ver" ] || { echo "build.sh: no qemu source package found" >&2; exit 1; }
+vdir=${ver#*:}   # no epoch: configure refuses colons in paths
+tree="$out/src-$vdir"
+bld="$out/build-$vdir"
+
+if [ ! -f "$tree/.fpgray-extracted" ]; then
+  echo "build.sh: fetching qemu $ver source" >&2
+  rm -rf "$out/dl" "$tree"
+  mkdir -p "$out/dl"
+  (cd "$out/dl" && apt-get source --download-only "qemu=$ver" >&2)
+  dpkg-source -x "$out"/dl/qemu_*.dsc "$tree" >&2
+  touch "$tree/.fpgray-extracted"
+fi
+
+# link the device, the card model and the qtest into the tree
+misc="$tree/hw/misc"
+ln -sfn "$root/emulator/qemu/fpgray.c" "$misc/fpgray.c"
+mkdir -p "$misc/fpgray_core"
+for f in "$root"/emulator/core/*.[ch]; do ln -sfn "$f" "$misc/fpgray_core/"; done
+ln -sfn "$root/include/fpgray" "$misc/fpgray_core/fpgray"
+ln -sfn "$root/emulator/qemu/fpgray-test.c" "$tree/tests/qtest/fpgray-test.c"
+if ! grep -q CONFIG_FPGRAY "$misc/meson.build"; then
+  cat >> "$misc/meson.build" <<'EOF'
+
+# FPGRay: the card model (no FMA contraction: kdintersect keeps pbrt's
+# bits) and its PCI device
+fpgray_core = static_library('fpgray_core',
+  files('fpgray_core/card.c', 'fpgray_core/functions.c', 'fpgray_core/geometry.c',
+        'fpgray_core/kdintersect.c', 'fpgray_core/workers.c'),
+  c_args: ['-ffp-contract=off', '-fno-fast-math'],
+  dependencies: [threads], pic: true)
+softmmu_ss.add(when: 'CONFIG_FPGRAY',
+  if_true: [files('fpgray.c'), declare_dependency(link_with: fpgray_core)])
+EOF
+fi
+if ! grep -q 'config FPGRAY' "$misc/Kconfig"; then
+  printf '\nconfig FPGRAY\n    bool\n    default y if TEST_DEVICES\n    depends on PCI && MSI_NONBROKEN\n' >> "$misc/Kconfig"
+fi
+if ! grep -q "fpgray-test" "$tree/tests/qtest/meson.build"; then
+  sed -i "s/^qtests_x86_64 = /qtests_x86_64 = ['fpgray-test'] + /" "$tree/tests/qtest/meson.build"
+  grep -q "'fpgray-test'" "$tree/tests/qtest/meson.build" || {
+    echo "build.sh: could not add the qtest to tests/qtest/meson.build" >&2; exit 1; }
+fi
+
+if [ ! -f "$bld/build.ninja" ]; then
+  mkdir -p "$bld"
+  (cd "$bld" && "$tree/configure" --target-list=x86_64-softmmu --without-default-features \
+      --enable-kvm --enable-tcg --enable-fdt=system --disable-docs --disable-tools \
+      --disable-debug-info >&2)
+fi
+ninja -C "$bld" qemu-system-x86_64 tests/qtest/fpgray-test >&2
+ln -sfn "$bld/qemu-system-x86_64" "$out/qemu-system-x86_64"
+ln -sfn "$bld/tests/qtest/fpgray-test" "$out/fpgray-test"
+echo "build.sh: built QEMU $ver with -device fpgray" >&2
+echo "$out/qemu-system-x86_64"
