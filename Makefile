@@ -6,7 +6,7 @@ ASAN    := $(BUILD)/asan
 CMAKE_FLAGS ?=
 JOBS    ?= $(shell nproc)
 
-.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm vm demo bench install clean
+.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm vm vm-prepare demo bench install clean
 
 all: build
 
@@ -38,7 +38,23 @@ qemu: deps
 test-qemu: build qemu
 	tests/qemu/run-qtest.sh $(BUILD)
 
-test: test-host test-asan test-qemu
+# the guest: the archive's Debian kernel under QEMU with the card(s)
+GUEST_TOOLS = $(RELEASE)/examples/tools/fpgray-info
+vm-prepare: build qemu
+	tests/vm/prepare.sh $(BUILD) > /dev/null
+
+test-vm: vm-prepare
+	FPGRAY_VM_APPEND=fpgray.cards=1 tests/vm/boot.sh $(BUILD) one-card "-device fpgray" \
+	  tests/vm/guest/sees-cards.sh -- $(GUEST_TOOLS)
+	FPGRAY_VM_APPEND=fpgray.cards=2 tests/vm/boot.sh $(BUILD) two-cards \
+	  "-device fpgray -device fpgray" tests/vm/guest/sees-cards.sh -- $(GUEST_TOOLS)
+
+# an interactive guest with one card, for driver work (leave: poweroff -f)
+vm: vm-prepare
+	FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
+	  $(GUEST_TOOLS) $(wildcard $(RELEASE)/examples/hello/hello_*) $(wildcard driver/fpgray.ko)
+
+test: test-host test-asan test-qemu test-vm
 
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
