@@ -6,7 +6,7 @@ ASAN    := $(BUILD)/asan
 CMAKE_FLAGS ?=
 JOBS    ?= $(shell nproc)
 
-.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm vm vm-prepare demo bench install clean
+.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm test-driver driver vm vm-prepare demo bench install clean
 
 all: build
 
@@ -49,12 +49,39 @@ test-vm: vm-prepare
 	FPGRAY_VM_APPEND=fpgray.cards=2 tests/vm/boot.sh $(BUILD) two-cards \
 	  "-device fpgray -device fpgray" tests/vm/guest/sees-cards.sh -- $(GUEST_TOOLS)
 
-# an interactive guest with one card, for driver work (leave: poweroff -f)
-vm: vm-prepare
-	FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
-	  $(GUEST_TOOLS) $(wildcard $(RELEASE)/examples/hello/hello_*) $(wildcard driver/fpgray.ko)
+KDIR_GUEST = /usr/src/linux-headers-$(shell tests/vm/prepare.sh $(BUILD) 2>/dev/null)
+DRIVER_KO  = driver/fpgray.ko
+SCENES_DIR = $(CURDIR)/../shared/scenes
+GUEST_ALL  = $(DRIVER_KO) $(GUEST_TOOLS) $(RELEASE)/tests/vm/fpgray-drvtest \
+             $(RELEASE)/tests/api/test_api $(RELEASE)/examples/hello/hello_thesis \
+             $(RELEASE)/examples/hello/hello_modern $(RELEASE)/examples/render/fpgray-render
+G = tests/vm/guest
 
-test: test-host test-asan test-qemu test-vm
+driver: vm-prepare
+	$(MAKE) -C driver KDIR=$(KDIR_GUEST)
+
+# the driver in the guest: one card for the full stack, one VM per fault
+test-driver: driver
+	FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack "-device fpgray" \
+	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
+	  $(G)/40-driver-during.sh $(G)/50-library-suite.sh $(G)/60-examples.sh \
+	  $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	tests/vm/boot.sh $(BUILD) hung-card "-device fpgray,fault-hang=on" \
+	  $(G)/10-driver-load.sh $(G)/21-driver-timeout.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	tests/vm/boot.sh $(BUILD) lost-irq "-device fpgray,fault-drop-irqs=3" \
+	  $(G)/10-driver-load.sh $(G)/22-driver-dropirq.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	tests/vm/boot.sh $(BUILD) signal "-device fpgray,fault-delay-us=3000" \
+	  $(G)/10-driver-load.sh $(G)/23-driver-signal.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	tests/vm/boot.sh $(BUILD) two-cards-driver "-device fpgray -device fpgray" \
+	  $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	tests/vm/device-del.sh $(BUILD) $(GUEST_ALL)
+
+# an interactive guest with one card, for driver work (leave: poweroff -f)
+vm: driver
+	FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
+	  $(GUEST_TOOLS) $(wildcard $(RELEASE)/examples/hello/hello_*) $(DRIVER_KO)
+
+test: test-host test-asan test-qemu test-vm test-driver
 
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare

@@ -39,3 +39,8 @@ set_target_properties(fpgray-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_C
 add_executable(fpgray-qtest-data qemu/make_qtest_data.cpp)
 target_link_libraries(fpgray-qtest-data PRIVATE fpgray fpgray_test_support)
 set_target_properties(fpgray-qtest-data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/qemu)
+
+# the driver's test program, run in the guest (tests/vm)
+add_executable(fpgray-drvtest vm/drvtest/fpgray_drvtest.c)
+target_include_directories(fpgray-drvtest PRIVATE ${PROJECT_SOURCE_DIR}/include)
+set_target_properties(fpgray-drvtest PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/vm)

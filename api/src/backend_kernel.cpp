@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
 #include "backend.hpp"
 #include "fpgray/ioctl.h"
@@ -43,14 +44,30 @@ public:
 
     void transfer(const Transfer &t) override
     {
+        // the driver takes arrays of 16-byte blocks: realign if needed
+        const uint64_t units = FPG_CMD_UNITS(t.command);
+        const size_t in_bytes = size_t(units * t.read_pattern * 16);
+        const size_t out_bytes = size_t(units * t.write_pattern * 16);
+        std::vector<fpg_block> in_copy, out_copy;
+        const void *src = t.src;
+        void *dst = t.dst;
+        if (in_bytes && (uintptr_t(src) & 15)) {
+            in_copy.resize(in_bytes / 16);
+            std::memcpy(in_copy.data(), src, in_bytes);
+            src = in_copy.data();
+        }
+        if (out_bytes && (uintptr_t(dst) & 15)) {
+            out_copy.resize(out_bytes / 16);
+            dst = out_copy.data();
+        }
         fpgray_transfer x{};
         x.command = t.command;
         x.arg = t.arg;
         x.read_pattern = t.read_pattern;
         x.write_pattern = t.write_pattern;
         x.offset = t.offset;
-        x.src = uint64_t(uintptr_t(t.src));
-        x.dst = uint64_t(uintptr_t(t.dst));
+        x.src = uint64_t(uintptr_t(src));
+        x.dst = uint64_t(uintptr_t(dst));
         if (::ioctl(fd_, FPGRAY_IOC_TRANSFER, &x) < 0) {
             const int e = errno;
             const ErrorCode c = e == EINVAL      ? ErrorCode::InvalidArgument
@@ -62,6 +79,8 @@ public:
                                (x.card_error ? ": " + describe_card_errors(x.card_error) : ""),
                         e, x.card_error);
         }
+        if (!out_copy.empty())
+            std::memcpy(t.dst, out_copy.data(), out_bytes);
     }
 
     uint32_t read_register(uint32_t word) override

@@ -85,7 +85,10 @@ struct FPGRayState {
     uint32_t prop_drop_irqs;
     bool prop_corrupt;
 
-    uint8_t buf[FPG_DMA_PERIOD_BYTES];
+    /* one period each: a write descriptor may wait half-filled while
+     * read descriptors bring the input it needs */
+    uint8_t rd_buf[FPG_DMA_PERIOD_BYTES];
+    uint8_t wr_buf[FPG_DMA_PERIOD_BYTES];
 };
 
 /* ------------------------------------------------------------------ */
@@ -292,7 +295,7 @@ static bool fpgray_run_rd(FPGRayState *s)
                         DESC_ID(dd));
         return true;
     }
-    if (!fpgray_guest_rw(s, src, s->buf, dd.bytes, false, &r)) {
+    if (!fpgray_guest_rw(s, src, s->rd_buf, dd.bytes, false, &r)) {
         return true;
     }
     if (r != MEMTX_OK) {
@@ -302,7 +305,7 @@ static bool fpgray_run_rd(FPGRayState *s)
                         DESC_ID(dd));
         return true;
     }
-    fpg_card_write(s->card, (const struct fpg_block *)s->buf, dd.bytes / 16);
+    fpg_card_write(s->card, (const struct fpg_block *)s->rd_buf, dd.bytes / 16);
     fpgray_complete(s, d, &dd, dd.bytes / 16);
     return true;
 }
@@ -342,7 +345,7 @@ static bool fpgray_run_wr(FPGRayState *s)
         d->have = 0;
     }
     need = d->cur.bytes / 16;
-    got = fpg_card_read(s->card, (struct fpg_block *)s->buf + d->have,
+    got = fpg_card_read(s->card, (struct fpg_block *)s->wr_buf + d->have,
                         need - d->have);
     d->have += got;
     if (d->have < need) {
@@ -350,10 +353,10 @@ static bool fpgray_run_wr(FPGRayState *s)
     }
     if (s->corrupt_armed) {
         s->corrupt_armed = false;
-        s->buf[0] ^= 0xff;
+        s->wr_buf[0] ^= 0xff;
     }
     dst = ((uint64_t)d->cur.dst_hi << 32) | d->cur.dst_lo;
-    if (!fpgray_guest_rw(s, dst, s->buf, d->cur.bytes, true, &r)) {
+    if (!fpgray_guest_rw(s, dst, s->wr_buf, d->cur.bytes, true, &r)) {
         return true;
     }
     if (r != MEMTX_OK) {
@@ -398,7 +401,17 @@ static void *fpgray_worker(void *opaque)
             fpg_card_set_stalled(s->card, 1);
         }
         if (!s->hung) {
-            if (s->rd.queued && !(s->rd.status & FPG_DMA_STATUS_ERROR)) {
+            bool rd_ok = s->rd.queued && !(s->rd.status & FPG_DMA_STATUS_ERROR);
+
+            /* flow control, as the card's bus would apply it: no new input
+             * while the output buffer cannot take another period and the
+             * host has a write descriptor waiting to drain it */
+            if (rd_ok && s->wr.queued &&
+                fpg_card_read_register(s->card, FPG_REG_FINISHED) +
+                FPG_DMA_PERIOD_BLOCKS > s->prop_outbuf) {
+                rd_ok = false;
+            }
+            if (rd_ok) {
                 progress |= fpgray_run_rd(s);
             }
             if (s->wr.queued && !(s->wr.status & FPG_DMA_STATUS_ERROR)) {

@@ -39,6 +39,13 @@ for b in "${bins[@]}"; do
     *) add_bin "$b" ;;
   esac
 done
+# data directories at the paths the programs were built with (a path may
+# go through "..": the directory before it must exist too)
+for d in ${FPGRAY_VM_DIRS:-}; do
+  real=$(realpath "$d")
+  mkdir -p "$img$real" "$img${d%%/..*}"
+  cp -r "$real/." "$img$real/"
+done
 i=0
 for t in "${tests[@]}"; do
   i=$((i + 1))

@@ -1,0 +1,90 @@
+/* SPDX-License-Identifier: GPL-2.0 */
+/*
+ * fpgray.ko: driver for the FPGRay ray-tracing accelerator (PCI
+ * 1172:f9a7). Internal declarations shared by the driver's files.
+ */
+#ifndef FPGRAY_DRV_H
+#define FPGRAY_DRV_H
+
+#include <linux/cdev.h>
+#include <linux/device.h>
+#include <linux/kref.h>
+#include <linux/mutex.h>
+#include <linux/pci.h>
+#include <linux/rwsem.h>
+#include <linux/wait.h>
+
+#include "fpgray/hw.h"
+#include "fpgray/ioctl.h"
+
+#define FPGRAY_NAME		"fpgray"
+#define FPGRAY_MAX_CARDS	16
+#define FPGRAY_SLOTS		8	/* DMA periods in flight per direction */
+
+struct fpgray_stats {
+	u64 transfers;
+	u64 blocks_in;
+	u64 blocks_out;
+	u64 timeouts;
+	u64 interrupted;
+	u64 errors;
+};
+
+struct fpgray_card {
+	struct kref ref;
+	struct pci_dev *pdev;
+	void __iomem *bar;
+	int minor;
+	struct cdev *cdev;
+	struct device *dev;		/* the /dev/fpgrayN class device */
+
+	struct rw_semaphore remove_sem;	/* calls: read; remove: write */
+	struct mutex xfer_lock;		/* one transfer at a time, in order */
+	wait_queue_head_t wq;		/* interrupt or removal */
+	bool dead;			/* removed: every call fails -ENODEV */
+	bool use_irq;
+	u32 irq_seen;			/* IRQ_STATUS bits since the last wait */
+
+	/* coherent DMA memory */
+	struct fpg_dma_table *rd_table, *wr_table;
+	dma_addr_t rd_table_dma, wr_table_dma;
+	void *rd_buf[FPGRAY_SLOTS], *wr_buf[FPGRAY_SLOTS];
+	dma_addr_t rd_buf_dma[FPGRAY_SLOTS], wr_buf_dma[FPGRAY_SLOTS];
+	u32 rd_next, wr_next;		/* next descriptor index */
+
+	u32 outbuf_blocks;
+	struct fpgray_stats stats;	/* under xfer_lock */
+};
+
+/* per open handle: the thesis' two-step configure/run */
+struct fpgray_file {
+	struct fpgray_card *card;
+	bool configured;
+	struct fpgray_transfer cfg;
+};
+
+static inline u32 fpgray_rd(struct fpgray_card *c, u32 off)
+{
+	return ioread32(c->bar + off);
+}
+
+static inline void fpgray_wr(struct fpgray_card *c, u32 off, u32 val)
+{
+	iowrite32(val, c->bar + off);
+}
+
+int fpgray_dma_init(struct fpgray_card *c);
+void fpgray_dma_setup_engine(struct fpgray_card *c);
+int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t);
+int fpgray_reset_card(struct fpgray_card *c);
+irqreturn_t fpgray_irq(int irq, void *data);
+
+long fpgray_ioctl(struct file *f, unsigned int cmd, unsigned long arg);
+extern const struct attribute_group *fpgray_groups[];
+
+void fpgray_card_release(struct kref *ref);
+
+extern unsigned int fpgray_timeout_ms;
+extern bool fpgray_poll;
+
+#endif /* FPGRAY_DRV_H */

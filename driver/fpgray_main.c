@@ -1,0 +1,279 @@
+// SPDX-License-Identifier: GPL-2.0
+/*
+ * fpgray.ko: PCI driver for the FPGRay ray-tracing accelerator.
+ *
+ * One character device per card (/dev/fpgray0, /dev/fpgray1, ...). The
+ * card structure is reference counted: open handles keep it alive after
+ * the card is removed, and every call on it then fails with -ENODEV.
+ */
+#include <linux/fs.h>
+#include <linux/idr.h>
+#include <linux/module.h>
+#include <linux/slab.h>
+
+#include "fpgray_drv.h"
+
+unsigned int fpgray_timeout_ms = 10000;
+module_param_named(timeout_ms, fpgray_timeout_ms, uint, 0644);
+MODULE_PARM_DESC(timeout_ms, "default transfer timeout in ms (10000)");
+
+bool fpgray_poll;
+module_param_named(poll, fpgray_poll, bool, 0444);
+MODULE_PARM_DESC(poll, "poll the done words instead of using interrupts");
+
+static dev_t fpgray_devt;
+static struct class *fpgray_class;
+static DEFINE_MUTEX(fpgray_cards_lock);	/* the minor table */
+static struct fpgray_card *fpgray_cards[FPGRAY_MAX_CARDS];
+
+void fpgray_card_release(struct kref *ref)
+{
+	kfree(container_of(ref, struct fpgray_card, ref));
+}
+
+static int fpgray_open(struct inode *inode, struct file *f)
+{
+	unsigned int minor = iminor(inode);
+	struct fpgray_file *fp;
+	struct fpgray_card *c;
+
+	if (minor >= FPGRAY_MAX_CARDS)
+		return -ENODEV;
+	fp = kzalloc(sizeof(*fp), GFP_KERNEL);
+	if (!fp)
+		return -ENOMEM;
+	mutex_lock(&fpgray_cards_lock);
+	c = fpgray_cards[minor];
+	if (c)
+		kref_get(&c->ref);
+	mutex_unlock(&fpgray_cards_lock);
+	if (!c) {
+		kfree(fp);
+		return -ENODEV;
+	}
+	fp->card = c;
+	f->private_data = fp;
+	return 0;
+}
+
+static int fpgray_release(struct inode *inode, struct file *f)
+{
+	struct fpgray_file *fp = f->private_data;
+
+	kref_put(&fp->card->ref, fpgray_card_release);
+	kfree(fp);
+	return 0;
+}
+
+static const struct file_operations fpgray_fops = {
+	.owner = THIS_MODULE,
+	.open = fpgray_open,
+	.release = fpgray_release,
+	.unlocked_ioctl = fpgray_ioctl,
+	.compat_ioctl = compat_ptr_ioctl,
+	.llseek = noop_llseek,
+};
+
+static int fpgray_setup_irq(struct fpgray_card *c)
+{
+	struct pci_dev *pdev = c->pdev;
+	int ret;
+
+	if (fpgray_poll)
+		return 0;
+	ret = pci_alloc_irq_vectors(pdev, 1, 1, PCI_IRQ_MSI | PCI_IRQ_LEGACY);
+	if (ret < 0)
+		return ret;
+	ret = request_irq(pci_irq_vector(pdev, 0), fpgray_irq, IRQF_SHARED,
+			  FPGRAY_NAME, c);
+	if (ret) {
+		pci_free_irq_vectors(pdev);
+		return ret;
+	}
+	c->use_irq = true;
+	return 0;
+}
+
+static void fpgray_free_irq(struct fpgray_card *c)
+{
+	if (!c->use_irq)
+		return;
+	fpgray_wr(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK, 0);
+	free_irq(pci_irq_vector(c->pdev, 0), c);
+	pci_free_irq_vectors(c->pdev);
+	c->use_irq = false;
+}
+
+static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
+{
+	struct fpgray_card *c;
+	u32 magic, version;
+	int minor, ret;
+
+	c = kzalloc(sizeof(*c), GFP_KERNEL);
+	if (!c)
+		return -ENOMEM;
+	kref_init(&c->ref);
+	mutex_init(&c->xfer_lock);
+	init_rwsem(&c->remove_sem);
+	init_waitqueue_head(&c->wq);
+	c->pdev = pdev;
+
+	ret = pcim_enable_device(pdev);
+	if (ret)
+		goto err_free;
+	ret = pcim_iomap_regions(pdev, BIT(FPG_BAR), FPGRAY_NAME);
+	if (ret)
+		goto err_free;
+	c->bar = pcim_iomap_table(pdev)[FPG_BAR];
+	ret = dma_set_mask_and_coherent(&pdev->dev, DMA_BIT_MASK(64));
+	if (ret)
+		ret = dma_set_mask_and_coherent(&pdev->dev, DMA_BIT_MASK(32));
+	if (ret)
+		goto err_free;
+	pci_set_master(pdev);
+
+	magic = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ID));
+	version = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_VERSION));
+	if (magic != FPG_ID_MAGIC || (version >> 16) != FPG_VERSION_MAJOR) {
+		dev_err(&pdev->dev, "not an FPGRay v%u card (id 0x%x, version 0x%x)\n",
+			FPG_VERSION_MAJOR, magic, version);
+		ret = -ENODEV;
+		goto err_free;
+	}
+	c->outbuf_blocks = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_OUTBUF_SIZE));
+
+	ret = fpgray_dma_init(c);
+	if (ret)
+		goto err_free;
+	ret = fpgray_setup_irq(c);
+	if (ret)
+		goto err_free;
+	fpgray_dma_setup_engine(c);
+
+	mutex_lock(&fpgray_cards_lock);
+	for (minor = 0; minor < FPGRAY_MAX_CARDS && fpgray_cards[minor]; minor++)
+		;
+	if (minor == FPGRAY_MAX_CARDS) {
+		mutex_unlock(&fpgray_cards_lock);
+		ret = -ENOSPC;
+		goto err_irq;
+	}
+	c->minor = minor;
+	fpgray_cards[minor] = c;
+	mutex_unlock(&fpgray_cards_lock);
+
+	c->cdev = cdev_alloc();
+	if (!c->cdev) {
+		ret = -ENOMEM;
+		goto err_minor;
+	}
+	c->cdev->owner = THIS_MODULE;
+	c->cdev->ops = &fpgray_fops;
+	ret = cdev_add(c->cdev, MKDEV(MAJOR(fpgray_devt), minor), 1);
+	if (ret) {
+		kobject_put(&c->cdev->kobj);
+		goto err_minor;
+	}
+	c->dev = device_create_with_groups(fpgray_class, &pdev->dev,
+					   MKDEV(MAJOR(fpgray_devt), minor), c,
+					   fpgray_groups, "fpgray%d", minor);
+	if (IS_ERR(c->dev)) {
+		ret = PTR_ERR(c->dev);
+		goto err_cdev;
+	}
+	pci_set_drvdata(pdev, c);
+	dev_info(&pdev->dev,
+		 "fpgray%d: FPGRay v%u.%u at %s, functions 0x%x, %u MiB RAM, %s\n",
+		 minor, version >> 16, version & 0xffff, pci_name(pdev),
+		 fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_FUNCTIONS)),
+		 fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_RAM_LINES)) / (1024 * 1024 / 16),
+		 c->use_irq ? (pdev->msi_enabled ? "MSI" : "INTx") : "polling");
+	return 0;
+
+err_cdev:
+	cdev_del(c->cdev);
+err_minor:
+	mutex_lock(&fpgray_cards_lock);
+	fpgray_cards[minor] = NULL;
+	mutex_unlock(&fpgray_cards_lock);
+err_irq:
+	fpgray_free_irq(c);
+err_free:
+	kref_put(&c->ref, fpgray_card_release);
+	return ret;
+}
+
+static void fpgray_remove(struct pci_dev *pdev)
+{
+	struct fpgray_card *c = pci_get_drvdata(pdev);
+
+	/* no new opens; running calls see "dead" and stop */
+	mutex_lock(&fpgray_cards_lock);
+	fpgray_cards[c->minor] = NULL;
+	mutex_unlock(&fpgray_cards_lock);
+	WRITE_ONCE(c->dead, true);
+	wake_up_all(&c->wq);
+	down_write(&c->remove_sem);	/* every call on the card has left */
+
+	device_destroy(fpgray_class, MKDEV(MAJOR(fpgray_devt), c->minor));
+	cdev_del(c->cdev);
+	fpgray_wr(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+	fpgray_wr(c, FPG_DMA_WR_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+	fpgray_free_irq(c);
+	c->bar = NULL;
+	up_write(&c->remove_sem);
+	dev_info(&pdev->dev, "fpgray%d removed\n", c->minor);
+	kref_put(&c->ref, fpgray_card_release);
+}
+
+static const struct pci_device_id fpgray_ids[] = {
+	{ PCI_DEVICE(FPG_PCI_VENDOR_ID, FPG_PCI_DEVICE_ID) },
+	{ }
+};
+MODULE_DEVICE_TABLE(pci, fpgray_ids);
+
+static struct pci_driver fpgray_driver = {
+	.name = FPGRAY_NAME,
+	.id_table = fpgray_ids,
+	.probe = fpgray_probe,
+	.remove = fpgray_remove,
+};
+
+static int __init fpgray_init(void)
+{
+	int ret;
+
+	ret = alloc_chrdev_region(&fpgray_devt, 0, FPGRAY_MAX_CARDS, FPGRAY_NAME);
+	if (ret)
+		return ret;
+	fpgray_class = class_create(THIS_MODULE, FPGRAY_NAME);
+	if (IS_ERR(fpgray_class)) {
+		ret = PTR_ERR(fpgray_class);
+		goto err_region;
+	}
+	ret = pci_register_driver(&fpgray_driver);
+	if (ret)
+		goto err_class;
+	return 0;
+
+err_class:
+	class_destroy(fpgray_class);
+err_region:
+	unregister_chrdev_region(fpgray_devt, FPGRAY_MAX_CARDS);
+	return ret;
+}
+
+static void __exit fpgray_exit(void)
+{
+	pci_unregister_driver(&fpgray_driver);
+	class_destroy(fpgray_class);
+	unregister_chrdev_region(fpgray_devt, FPGRAY_MAX_CARDS);
+}
+
+module_init(fpgray_init);
+module_exit(fpgray_exit);
+
+MODULE_DESCRIPTION("FPGRay ray-tracing accelerator");
+MODULE_AUTHOR("fpgray maintainers");
+MODULE_LICENSE("GPL");

@@ -1,0 +1,11 @@
+# insmod binds every card: /dev/fpgrayN, the probe message, sysfs
+insmod /modules/fpgray.ko || exit 1
+n=$(ls /sys/bus/pci/drivers/fpgray | grep -c '^0000:')
+[ "$n" -ge 1 ] || { echo "no card bound"; exit 1; }
+for i in $(seq 0 $((n - 1))); do
+  [ -c /dev/fpgray$i ] || { echo "/dev/fpgray$i missing"; exit 1; }
+  [ "$(cat /sys/class/fpgray/fpgray$i/functions)" = 0x3f ] || exit 1
+  cat /sys/class/fpgray/fpgray$i/stats
+done
+dmesg | grep -q "fpgray0: FPGRay v1.0 at" || { dmesg | tail; exit 1; }
+dmesg | grep "fpgray"
