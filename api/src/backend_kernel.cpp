@@ -12,6 +12,7 @@
 
 #include "backend.hpp"
 #include "fpgray/ioctl.h"
+#include "fpgray/schedule.h"
 
 namespace fpgray {
 namespace {
@@ -32,6 +33,7 @@ public:
             ::close(fd_);
             throw Error(ErrorCode::NoDevice, path + ": not an FPGRay device", e);
         }
+        outbuf_blocks_ = in.outbuf_blocks;
         if (in.abi_version != FPGRAY_ABI_VERSION) {
             ::close(fd_);
             throw Error(ErrorCode::NoDevice, path + ": driver ABI " +
@@ -44,6 +46,12 @@ public:
 
     void transfer(const Transfer &t) override
     {
+        // the same check, and the same message, as the in-process card
+        fpg_sched s;
+        const int rc = fpg_sched_init(&s, t.command, t.read_pattern, t.write_pattern, t.offset,
+                                      outbuf_blocks_);
+        if (rc != FPG_SCHED_OK)
+            throw Error(ErrorCode::InvalidArgument, schedule_error(rc));
         // the driver takes arrays of 16-byte blocks: realign if needed
         const uint64_t units = FPG_CMD_UNITS(t.command);
         const size_t in_bytes = size_t(units * t.read_pattern * 16);
@@ -118,6 +126,7 @@ public:
 private:
     std::string path_;
     int fd_ = -1;
+    uint32_t outbuf_blocks_ = FPG_OUTBUF_BLOCKS_DEFAULT;
 };
 
 }  // namespace

@@ -143,7 +143,8 @@ typedef uint64_t fpg_u64;
 #define FPG_RST_OFFSET           0x90000u
 #define FPG_RST_RESET            0x90000u /* W: FPG_RESET_KEY resets the card;
 					   * R: FPG_RESET_ACK once after a reset,
-					   *    else the empty word */
+					   *    else the empty word
+					   */
 #define FPG_RST_WDT_CTRL         0x90004u /* RW bit0: watchdog enabled */
 #define FPG_RST_WDT_ALIVE        0x90008u /* W: any value feeds the watchdog */
 #define FPG_RST_WDT_TIMEOUT_MS   0x9000cu /* RO watchdog timeout in ms */
@@ -170,7 +171,8 @@ typedef uint64_t fpg_u64;
 #define FPG_DMA_TABLE_HI         0x04u
 #define FPG_DMA_TABLE_SIZE       0x08u /* RW entries in the ring, 1..128 */
 #define FPG_DMA_LAST_PTR         0x0cu /* W doorbell: run up to this index;
-					* R: index last rung */
+					* R: index last rung
+					*/
 #define FPG_DMA_CTRL             0x10u /* RW FPG_DMA_CTRL_* */
 #define FPG_DMA_STATUS           0x14u /* RO FPG_DMA_STATUS_* */
 #define FPG_DMA_ERR_ADDR_LO      0x18u /* RO address that caused the error */
@@ -180,7 +182,8 @@ typedef uint64_t fpg_u64;
 
 #define FPG_DMA_CTRL_ENABLE      (1u << 0) /* accept doorbells */
 #define FPG_DMA_CTRL_ABORT       (1u << 1) /* W1: drop queued descriptors,
-					    * clear error, return to idle */
+					    * clear error, return to idle
+					    */
 
 #define FPG_DMA_STATUS_BUSY      (1u << 0)
 #define FPG_DMA_STATUS_ERROR     (1u << 1) /* halted on an error */
@@ -196,7 +199,8 @@ typedef uint64_t fpg_u64;
 #define FPG_DMA_E_ABORTED        5u
 
 /* Interrupt registers, relative to FPG_DMA_IRQ_OFFSET. One MSI vector (or
- * INTx when MSI is off) for everything; the cause is in IRQ_STATUS. */
+ * INTx when MSI is off) for everything; the cause is in IRQ_STATUS.
+ */
 #define FPG_IRQ_STATUS           0x00u /* RW1C FPG_IRQ_* */
 #define FPG_IRQ_MASK             0x04u /* RW 1 = enabled */
 
@@ -303,7 +307,8 @@ enum fpg_opcode {
 
 /* Argument word of the KdINT family (KdINT, KdINTB, KdOCC). */
 #define FPG_ARG_DEDICATED_SLOT   (1u << 0) /* USE_DEDICATED_SCNID: each ray's
-					    * slot is rayid bits 31..28 */
+					    * slot is rayid bits 31..28
+					    */
 #define FPG_RAYID_SLOT_SHIFT     28
 
 /* The empty word (no data) and the "not synthesized" pattern. */
@@ -321,14 +326,16 @@ struct fpg_cmd_block {
 };
 
 /* LOAD: unit 0 holds the target line minus one, units 1.. are the data
- * lines (so units = lines + 1). Line 0 is the null pointer. */
+ * lines (so units = lines + 1). Line 0 is the null pointer.
+ */
 struct fpg_load_header {
 	fpg_u32 line_minus_one;
 	fpg_u32 rsvd[3];
 };
 
 /* CHGSCN: one 4-block unit per scene slot to configure; the last unit's
- * slot becomes the current slot for rays that do not name one. */
+ * slot becomes the current slot for rays that do not name one.
+ */
 struct fpg_chgscn {
 	float world_min[3];      /* bounds of the whole tree */
 	fpg_u32 slot;            /* 0 .. FPG_SCENE_SLOTS-1 */
@@ -362,7 +369,8 @@ struct inIntersectRay {
  * intersected = 1, primitiveid = triangle index (0-based), rtmax = t.
  * On a miss, intersected = 0, primitiveid = 0, rtmax = the ray's rtmax.
  * A ray that could not be processed (bad ray, bad scene data) is answered
- * as a miss with primitiveid = FPG_PRIM_ERROR | FPG_RAYERR_*. */
+ * as a miss with primitiveid = FPG_PRIM_ERROR | FPG_RAYERR_*.
+ */
 struct outIntersectRay {
 	union {
 		float rtmax;
@@ -401,7 +409,8 @@ struct fpg_hit_bary {
 /* TRAV input, 4 blocks: ray, the node as stored in RAM with its own index,
  * and the ray's current [tmin, tmax]. Output, 1 block: the node to visit
  * next with its range and the node to push (0 = none; its range is
- * [next_tmax, tmax]). Node indices are those of the node array. */
+ * [next_tmax, tmax]). Node indices are those of the node array.
+ */
 struct fpg_trav_in {
 	struct inIntersectRay ray;
 	fpg_u32 node_word0;      /* split position (float bits) */
@@ -422,7 +431,8 @@ struct fpg_trav_out {
 /* INTERTRI input, 6 blocks: ray (rtmax = current nearest t), the triangle's
  * three RAM lines, and the candidate and current primitive ids. Output: the
  * nearer of the two as an outIntersectRay (primitiveid is the 0-based id;
- * intersected = 1 if either is a hit), INTERTRIB adds barycentrics. */
+ * intersected = 1 if either is a hit), INTERTRIB adds barycentrics.
+ */
 struct fpg_intertri_in {
 	struct inIntersectRay ray;
 	struct fpg_block v[3];    /* x, y, z, 0 */
@@ -433,7 +443,8 @@ struct fpg_intertri_in {
 };
 
 /* INTERS input, 4 blocks: ray and a sphere; output: outIntersectRay with
- * primitiveid = the sphere's id. */
+ * primitiveid = the sphere's id.
+ */
 struct fpg_inters_in {
 	struct inIntersectRay ray;
 	float cx, cy, cz, radius;
@@ -448,7 +459,8 @@ struct fpg_inters_in {
 /* Node: one line. Interior: word0 = split (float bits), word1 = axis 0..2,
  * word2 = above child index; the below child is index + 1. Leaf: word1 = 3,
  * word2 = nPrims, word0 = the primitive if nPrims == 1, else the offset of
- * its first entry in the primitive-index array (0 if nPrims == 0). */
+ * its first entry in the primitive-index array (0 if nPrims == 0).
+ */
 struct fpg_node {
 	union {
 		float split;

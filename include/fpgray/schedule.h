@@ -174,7 +174,8 @@ static inline int fpg_sched_init(struct fpg_sched *s, fpg_u32 command,
 
 	/* Walk the steps once: count them and find the peak occupancy. The
 	 * card's read of a period and its write of one run concurrently, so
-	 * the peak is taken after the read and before the write. */
+	 * the peak is taken after the read and before the write.
+	 */
 	while (fpg_sched_next(s, &it, &rd, &wr)) {
 		if (rd.active)
 			sent = rd.first_block + rd.data_blocks;

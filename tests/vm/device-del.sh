@@ -35,14 +35,17 @@ PY
 helper=$!
 cat > "$vm/hold.sh" <<'EOS'
 # a transfer runs while the host unplugs the card
-fpgray-drvtest hold > /tmp/h 2>&1
+fpgray-drvtest hold > /tmp/h 2>&1 &
+sleep 1
+echo FPGRAY-HOLD-READY > /dev/console
+wait
 cat /tmp/h
 grep -q "drvtest hold: 2 passed, 0 failed" /tmp/h || exit 1
 sleep 1
 [ ! -e /dev/fpgray0 ] || { echo "/dev/fpgray0 still there"; exit 1; }
 EOS
 "$root/tests/vm/boot.sh" "$build" device-del \
-  "-device pcie-root-port,id=rp0,bus=pcie.0,chassis=1,slot=1 -device fpgray,id=card0,bus=rp0,fault-delay-us=2000" \
+  "-device pcie-root-port,id=rp0,bus=pcie.0,chassis=1,slot=1 -device fpgray,id=card0,bus=rp0,fault-delay-us=5000" \
   "$root/tests/vm/guest/10-driver-load.sh" "$vm/hold.sh" "$root/tests/vm/guest/99-dmesg-clean.sh" -- "$@"
 rc=$?
 wait "$helper" || true
