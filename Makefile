@@ -86,8 +86,10 @@ test: test-host test-asan test-qemu test-vm test-driver
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
 
-bench: build
+bench: build driver
 	$(RELEASE)/tests/bench/fpgray-bench
+	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_SHOW=1 tests/vm/boot.sh $(BUILD) bench "-device fpgray" \
+	  $(G)/10-driver-load.sh $(G)/90-bench.sh -- $(GUEST_ALL) $(RELEASE)/tests/bench/fpgray-stack-bench
 
 install: build
 	cmake --install $(RELEASE) $(if $(PREFIX),--prefix $(PREFIX),)

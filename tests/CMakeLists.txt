@@ -44,3 +44,6 @@ set_target_properties(fpgray-qtest-data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 add_executable(fpgray-drvtest vm/drvtest/fpgray_drvtest.c)
 target_include_directories(fpgray-drvtest PRIVATE ${PROJECT_SOURCE_DIR}/include)
 set_target_properties(fpgray-drvtest PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/vm)
+add_executable(fpgray-stack-bench bench/fpgray_stack_bench.cpp support/embree_oracle.cpp)
+target_link_libraries(fpgray-stack-bench PRIVATE fpgray fpgray_test_support embree)
+set_target_properties(fpgray-stack-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)

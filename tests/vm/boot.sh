@@ -88,7 +88,7 @@ set +e
 timeout "$timeout_s" "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults \
   -machine q35 -accel "$accel" $cpu -smp 2 -m 1024M -nographic -no-reboot -serial stdio \
   -kernel "$vm/vmlinux" -initrd "$vm/$name.cpio" \
-  -append "console=ttyS0 panic=-1 quiet ${FPGRAY_VM_APPEND:-}" \
+  -append "console=ttyS0 panic=-1 quiet ${FPGRAY_VM_APPEND:-} ${FPGRAY_VM_SHOW:+fpgray.show=1}" \
   -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
   -qmp "unix:$vm/$name.qmp,server=on,wait=off" $devices > "$log" 2>&1
 rc=$?
@@ -97,6 +97,9 @@ if [ "$rc" -eq 124 ]; then
   echo "vm $name: the guest hung; killed after ${timeout_s}s (log: $log)"
 fi
 grep -E '^GUEST-(PASS|FAIL)' "$log" | sed "s/^/  vm $name: /" || true
+if [ -n "${FPGRAY_VM_SHOW:-}" ]; then
+  sed -n '/FPGRAY-GUEST-START/,/^GUEST-RESULT/p' "$log" | grep -av 'GUEST-' || true
+fi
 result=$(grep -a '^GUEST-RESULT' "$log" | tail -n 1 | sed 's/^GUEST-RESULT //')
 if [ -z "$result" ]; then
   tail -n 30 "$log"
