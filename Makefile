@@ -54,7 +54,8 @@ DRIVER_KO  = driver/fpgray.ko
 SCENES_DIR = $(CURDIR)/../shared/scenes
 GUEST_ALL  = $(DRIVER_KO) $(GUEST_TOOLS) $(RELEASE)/tests/vm/fpgray-drvtest \
              $(RELEASE)/tests/api/test_api $(RELEASE)/examples/hello/hello_thesis \
-             $(RELEASE)/examples/hello/hello_modern $(RELEASE)/examples/render/fpgray-render
+             $(RELEASE)/examples/hello/hello_modern $(RELEASE)/examples/render/fpgray-render \
+             $(RELEASE)/examples/tools/fpgray-dump $(RELEASE)/examples/tools/fpgray-synthbench
 G = tests/vm/guest
 
 driver: vm-prepare
@@ -62,6 +63,7 @@ driver: vm-prepare
 
 # the driver in the guest: one card for the full stack, one VM per fault
 test-driver: driver
+	scripts/checkpatch.sh $(BUILD)
 	FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
 	  $(G)/40-driver-during.sh $(G)/50-library-suite.sh $(G)/60-examples.sh \
@@ -75,13 +77,18 @@ test-driver: driver
 	tests/vm/boot.sh $(BUILD) two-cards-driver "-device fpgray -device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
 	tests/vm/device-del.sh $(BUILD) $(GUEST_ALL)
+	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
+	  $(BUILD) zero-copy "-device fpgray" $(G)/10-driver-load.sh $(G)/20-driver-basic.sh \
+	  $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh $(G)/50-library-suite.sh \
+	  $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
 
 # an interactive guest with one card, for driver work (leave: poweroff -f)
 vm: driver
 	FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
 	  $(GUEST_TOOLS) $(wildcard $(RELEASE)/examples/hello/hello_*) $(DRIVER_KO)
 
-test: test-host test-asan test-qemu test-vm test-driver
+test:
+	@scripts/run-tests.sh $(BUILD)
 
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare

@@ -124,7 +124,7 @@ static bool is_done(struct fpgray_card *c, bool to_card, u32 i)
  * checked at least every FPGRAY_POLL_SLICE_MS as well, so a lost interrupt
  * only slows a transfer down.
  */
-static int wait_done(struct fpgray_card *c, bool to_card, u32 i,
+int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
 		     unsigned long deadline)
 {
 	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
@@ -264,13 +264,13 @@ static int run_schedule(struct fpgray_card *c, const struct fpg_sched *s,
 			ring(c, false, last_wr);
 		}
 		if (nrd) {
-			ret = wait_done(c, true, last_rd, deadline);
+			ret = fpgray_wait_done(c, true, last_rd, deadline);
 			if (ret)
 				return ret;
 			c->stats.blocks_in += (u64)nrd * FPG_DMA_PERIOD_BLOCKS;
 		}
 		if (nwr) {
-			ret = wait_done(c, false, last_wr, deadline);
+			ret = fpgray_wait_done(c, false, last_wr, deadline);
 			if (ret)
 				return ret;
 			c->stats.blocks_out += (u64)nwr * FPG_DMA_PERIOD_BLOCKS;
@@ -306,7 +306,10 @@ int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t)
 	before = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ERROR));
 	WRITE_ONCE(c->irq_seen, 0);
 	c->stats.transfers++;
-	ret = run_schedule(c, &s, t, deadline);
+	if (fpgray_zerocopy)
+		ret = fpgray_run_pinned(c, &s, t, deadline);
+	else
+		ret = run_schedule(c, &s, t, deadline);
 	after = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ERROR));
 	t->card_error = after & ~before;
 

@@ -77,6 +77,11 @@ int fpgray_dma_init(struct fpgray_card *c);
 void fpgray_dma_setup_engine(struct fpgray_card *c);
 int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t);
 int fpgray_reset_card(struct fpgray_card *c);
+int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
+		     unsigned long deadline);
+struct fpg_sched;
+int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
+		      const struct fpgray_transfer *t, unsigned long deadline);
 irqreturn_t fpgray_irq(int irq, void *data);
 
 long fpgray_ioctl(struct file *f, unsigned int cmd, unsigned long arg);
@@ -86,5 +91,6 @@ void fpgray_card_release(struct kref *ref);
 
 extern unsigned int fpgray_timeout_ms;
 extern bool fpgray_poll;
+extern bool fpgray_zerocopy;
 
 #endif /* FPGRAY_DRV_H */

@@ -8,6 +8,7 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 build=$1
 shift
 vm=$build/vm
+rm -f "$vm/device-del.log"   # the helper must not see an old run's marker
 (
   # wait for the guest's marker, then unplug the card (pcie root port)
   for _ in $(seq 1 600); do
@@ -40,12 +41,13 @@ sleep 1
 echo FPGRAY-HOLD-READY > /dev/console
 wait
 cat /tmp/h
+dmesg | grep -E "Attention button|fpgray0 removed"
 grep -q "drvtest hold: 2 passed, 0 failed" /tmp/h || exit 1
 sleep 1
 [ ! -e /dev/fpgray0 ] || { echo "/dev/fpgray0 still there"; exit 1; }
 EOS
 "$root/tests/vm/boot.sh" "$build" device-del \
-  "-device pcie-root-port,id=rp0,bus=pcie.0,chassis=1,slot=1 -device fpgray,id=card0,bus=rp0,fault-delay-us=5000" \
+  "-global ICH9-LPC.acpi-pci-hotplug-with-bridge-support=off -device pcie-root-port,id=rp0,bus=pcie.0,chassis=1,slot=1 -device fpgray,id=card0,bus=rp0,fault-delay-us=5000" \
   "$root/tests/vm/guest/10-driver-load.sh" "$vm/hold.sh" "$root/tests/vm/guest/99-dmesg-clean.sh" -- "$@"
 rc=$?
 wait "$helper" || true

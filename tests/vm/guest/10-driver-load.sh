@@ -1,5 +1,7 @@
 # insmod binds every card: /dev/fpgrayN, the probe message, sysfs
-insmod /modules/fpgray.ko || exit 1
+# module parameters from the kernel command line: fpgray.params=a=1,b=2
+params=$(sed -n 's/.*fpgray\.params=\([^ ]*\).*/\1/p' /proc/cmdline | tr ',' ' ')
+insmod /modules/fpgray.ko $params || exit 1
 n=$(ls /sys/bus/pci/drivers/fpgray | grep -c '^0000:')
 [ "$n" -ge 1 ] || { echo "no card bound"; exit 1; }
 for i in $(seq 0 $((n - 1))); do
