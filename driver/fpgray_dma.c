@@ -75,8 +75,12 @@ irqreturn_t fpgray_irq(int irq, void *data)
 	return IRQ_HANDLED;
 }
 
-/* Queue one descriptor of a period; returns its index. */
-static u32 post(struct fpgray_card *c, bool to_card, dma_addr_t buf, bool irq)
+/*
+ * Queue one descriptor moving `bytes` between host bus address `addr` and
+ * the card's window (offset 0: the window is a stream); returns its index.
+ */
+u32 fpgray_post_desc(struct fpgray_card *c, bool to_card, dma_addr_t addr,
+		     u32 bytes)
 {
 	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
 	u32 *next = to_card ? &c->rd_next : &c->wr_next;
@@ -84,28 +88,26 @@ static u32 post(struct fpgray_card *c, bool to_card, dma_addr_t buf, bool irq)
 	struct fpg_dma_desc *d = &t->desc[i];
 
 	WRITE_ONCE(t->done[i], 0);
+	memset(d, 0, sizeof(*d));
 	if (to_card) {
-		d->src_lo = cpu_to_le32(lower_32_bits(buf));
-		d->src_hi = cpu_to_le32(upper_32_bits(buf));
-		d->dst_lo = 0;
-		d->dst_hi = 0;
+		d->src_lo = cpu_to_le32(lower_32_bits(addr));
+		d->src_hi = cpu_to_le32(upper_32_bits(addr));
 	} else {
-		d->src_lo = 0;
-		d->src_hi = 0;
-		d->dst_lo = cpu_to_le32(lower_32_bits(buf));
-		d->dst_hi = cpu_to_le32(upper_32_bits(buf));
+		d->dst_lo = cpu_to_le32(lower_32_bits(addr));
+		d->dst_hi = cpu_to_le32(upper_32_bits(addr));
 	}
-	d->bytes = cpu_to_le32(FPG_DMA_PERIOD_BYTES);
-	d->ctrl = cpu_to_le32((irq ? FPG_DESC_IRQ : 0) |
-			      ((i & 0xffff) << FPG_DESC_ID_SHIFT));
-	d->rsvd[0] = 0;
-	d->rsvd[1] = 0;
+	d->bytes = cpu_to_le32(bytes);
+	d->ctrl = cpu_to_le32((i & 0xffff) << FPG_DESC_ID_SHIFT);
 	*next = (i + 1) % FPG_DMA_TABLE_ENTRIES;
 	return i;
 }
 
-static void ring(struct fpgray_card *c, bool to_card, u32 last)
+/* Ask for an interrupt when descriptor `last` is done, and ring. */
+void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last)
 {
+	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
+
+	t->desc[last].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
 	/* descriptors must be visible to the card before the doorbell */
 	dma_wmb();
 	fpgray_wr(c, (to_card ? FPG_DMA_RD_OFFSET : FPG_DMA_WR_OFFSET) +
@@ -235,16 +237,16 @@ static int run_schedule(struct fpgray_card *c, const struct fpg_sched *s,
 				ret = fill_in(c, &rd, nrd, t);
 				if (ret)
 					return ret;
-				last_rd = post(c, true, c->rd_buf_dma[nrd],
-					       false);
+				last_rd = fpgray_post_desc(c, true, c->rd_buf_dma[nrd],
+							   FPG_DMA_PERIOD_BYTES);
 				nrd++;
 			}
 			if (wr.active) {
 				outs[nwr].first_block = wr.first_block;
 				outs[nwr].data_blocks = wr.data_blocks;
 				outs[nwr].slot = nwr;
-				last_wr = post(c, false, c->wr_buf_dma[nwr],
-					       false);
+				last_wr = fpgray_post_desc(c, false, c->wr_buf_dma[nwr],
+							   FPG_DMA_PERIOD_BYTES);
 				nwr++;
 			}
 		}
@@ -255,14 +257,10 @@ static int run_schedule(struct fpgray_card *c, const struct fpg_sched *s,
 		 * read side goes first: an idle card answers reads with empty
 		 * words, so the command must be in before results are read.
 		 */
-		if (nrd) {
-			c->rd_table->desc[last_rd].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
-			ring(c, true, last_rd);
-		}
-		if (nwr) {
-			c->wr_table->desc[last_wr].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
-			ring(c, false, last_wr);
-		}
+		if (nrd)
+			fpgray_ring(c, true, last_rd);
+		if (nwr)
+			fpgray_ring(c, false, last_wr);
 		if (nrd) {
 			ret = fpgray_wait_done(c, true, last_rd, deadline);
 			if (ret)

@@ -77,6 +77,9 @@ int fpgray_dma_init(struct fpgray_card *c);
 void fpgray_dma_setup_engine(struct fpgray_card *c);
 int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t);
 int fpgray_reset_card(struct fpgray_card *c);
+u32 fpgray_post_desc(struct fpgray_card *c, bool to_card, dma_addr_t addr,
+		     u32 bytes);
+void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last);
 int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
 		     unsigned long deadline);
 struct fpg_sched;

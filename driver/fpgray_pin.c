@@ -97,28 +97,6 @@ static u32 take(struct cursor *cur, u32 want, dma_addr_t *addr)
 	return n;
 }
 
-static u32 post_raw(struct fpgray_card *c, bool to_card, dma_addr_t addr, u32 bytes)
-{
-	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
-	u32 *next = to_card ? &c->rd_next : &c->wr_next;
-	u32 i = *next;
-	struct fpg_dma_desc *d = &t->desc[i];
-
-	WRITE_ONCE(t->done[i], 0);
-	memset(d, 0, sizeof(*d));
-	if (to_card) {
-		d->src_lo = cpu_to_le32(lower_32_bits(addr));
-		d->src_hi = cpu_to_le32(upper_32_bits(addr));
-	} else {
-		d->dst_lo = cpu_to_le32(lower_32_bits(addr));
-		d->dst_hi = cpu_to_le32(upper_32_bits(addr));
-	}
-	d->bytes = cpu_to_le32(bytes);
-	d->ctrl = cpu_to_le32((i & 0xffff) << FPG_DESC_ID_SHIFT);
-	*next = (i + 1) % FPG_DMA_TABLE_ENTRIES;
-	return i;
-}
-
 /* Descriptors for `bytes` of user memory at the cursor. */
 static void post_user(struct fpgray_card *c, bool to_card, struct cursor *cur,
 		      u32 bytes, u32 *last, u32 *count)
@@ -127,7 +105,7 @@ static void post_user(struct fpgray_card *c, bool to_card, struct cursor *cur,
 		dma_addr_t a;
 		u32 n = take(cur, bytes, &a);
 
-		*last = post_raw(c, to_card, a, n);
+		*last = fpgray_post_desc(c, to_card, a, n);
 		(*count)++;
 		bytes -= n;
 	}
@@ -184,15 +162,15 @@ int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
 				u32 data = rd.data_blocks;
 
 				if (rd.first_block == 0) {
-					last_rd = post_raw(c, true, c->rd_buf_dma[0], 16);
+					last_rd = fpgray_post_desc(c, true, c->rd_buf_dma[0], 16);
 					drd++;
 					data--;
 				}
 				post_user(c, true, &rc, data * 16, &last_rd, &drd);
 				if (rd.data_blocks < FPG_DMA_PERIOD_BLOCKS) {
-					last_rd = post_raw(c, true, zeros,
-							   (FPG_DMA_PERIOD_BLOCKS -
-							    rd.data_blocks) * 16);
+					u32 pad = FPG_DMA_PERIOD_BLOCKS - rd.data_blocks;
+
+					last_rd = fpgray_post_desc(c, true, zeros, pad * 16);
 					drd++;
 				}
 				nrd++;
@@ -201,9 +179,9 @@ int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
 				post_user(c, false, &wc, wr.data_blocks * 16, &last_wr,
 					  &dwr);
 				if (wr.data_blocks < FPG_DMA_PERIOD_BLOCKS) {
-					last_wr = post_raw(c, false, scratch,
-							   (FPG_DMA_PERIOD_BLOCKS -
-							    wr.data_blocks) * 16);
+					u32 crop = FPG_DMA_PERIOD_BLOCKS - wr.data_blocks;
+
+					last_wr = fpgray_post_desc(c, false, scratch, crop * 16);
 					dwr++;
 				}
 				nwr++;
@@ -211,17 +189,10 @@ int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
 		}
 		if (!drd && !dwr)
 			break;
-		dma_wmb();
-		if (drd) {
-			c->rd_table->desc[last_rd].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
-			dma_wmb();
-			fpgray_wr(c, FPG_DMA_RD_OFFSET + FPG_DMA_LAST_PTR, last_rd);
-		}
-		if (dwr) {
-			c->wr_table->desc[last_wr].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
-			dma_wmb();
-			fpgray_wr(c, FPG_DMA_WR_OFFSET + FPG_DMA_LAST_PTR, last_wr);
-		}
+		if (drd)
+			fpgray_ring(c, true, last_rd);
+		if (dwr)
+			fpgray_ring(c, false, last_wr);
 		if (drd) {
 			ret = fpgray_wait_done(c, true, last_rd, deadline);
 			if (ret)
