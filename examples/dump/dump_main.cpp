@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "cli.hpp"
 #include "dump_io.hpp"
 #include "fpgray/fpgray.hpp"
 #include "tracers.hpp"
@@ -32,11 +33,6 @@ const char kUsage[] =
     "  --seed N        seed for the bounces and the shuffle (default 1)\n"
     "  --help\n";
 
-[[noreturn]] void die(const std::string &m)
-{
-    std::fprintf(stderr, "fpgray-dump: %s\n", m.c_str());
-    std::exit(1);
-}
 
 void norm(double v[3])
 {
@@ -76,17 +72,12 @@ int main(int argc, char **argv)
     bool inside = false, have_cam = false;
     double cam[7] = {0, 0, 0, 0, 0, 0, 45};
     uint64_t seed = 1;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> const char * {
-            if (i + 1 >= argc)
-                die(a + " needs a value (see --help)");
-            return argv[++i];
-        };
-        if (a == "--help" || a == "-h") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a == "--mesh") {
+    Cli cli(argc, argv, "fpgray-dump", kUsage);
+    auto die = [&](const std::string &m) { cli.die(m); };
+    while (cli.next()) {
+        const std::string &a = cli.opt();
+        auto val = [&] { return cli.value(); };
+        if (a == "--mesh") {
             mesh_file = val();
         } else if (a == "--out") {
             out = val();
@@ -103,7 +94,7 @@ int main(int argc, char **argv)
         } else if (a == "--seed") {
             seed = std::strtoull(val(), nullptr, 10);
         } else {
-            die("unknown option " + a + " (see --help)");
+            cli.unknown();
         }
     }
     if (mesh_file.empty() || out.empty())

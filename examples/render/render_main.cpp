@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "cli.hpp"
 #include "fpgray/fpgray.hpp"
 #include "path_tracer.hpp"
 #include "png_writer.hpp"
@@ -38,18 +39,13 @@ const char kUsage[] =
     "                    the image channels differ by more than 1 of 255\n"
     "  --help            this text\n";
 
-[[noreturn]] void die(const std::string &msg)
-{
-    std::fprintf(stderr, "fpgray-render: %s\n", msg.c_str());
-    std::exit(1);
-}
-
-int to_int(const std::string &opt, const char *v, int lo, int hi)
+int to_int(const Cli &cli, const char *v, int lo, int hi)
 {
     char *end = nullptr;
     long x = std::strtol(v, &end, 10);
     if (!*v || *end || x < lo || x > hi)
-        die(opt + " needs a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+        cli.die(cli.opt() + " needs a whole number from " + std::to_string(lo) + " to " +
+                std::to_string(hi));
     return int(x);
 }
 
@@ -169,17 +165,12 @@ int main(int argc, char **argv)
     std::string mesh, scenes = FPGRAY_SCENES_DIR, device, backend = "fpgray", out = "render.png";
     bool compare = false, quiet = false;
     double max_diff = -1;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> const char * {
-            if (i + 1 >= argc)
-                die(a + " needs a value (see --help)");
-            return argv[++i];
-        };
-        if (a == "--help" || a == "-h") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a == "--mesh") {
+    Cli cli(argc, argv, "fpgray-render", kUsage);
+    auto die = [&](const std::string &m) { cli.die(m); };
+    while (cli.next()) {
+        const std::string &a = cli.opt();
+        auto val = [&] { return cli.value(); };
+        if (a == "--mesh") {
             mesh = val();
         } else if (a == "--scenes") {
             scenes = val();
@@ -189,11 +180,11 @@ int main(int argc, char **argv)
                 s.height < 1 || s.width > 16384 || s.height > 16384)
                 die("--size needs WxH, e.g. 320x240");
         } else if (a == "--spp") {
-            s.spp = to_int(a, val(), 1, 65536);
+            s.spp = to_int(cli, val(), 1, 65536);
         } else if (a == "--max-depth") {
-            s.max_depth = to_int(a, val(), 0, 64);
+            s.max_depth = to_int(cli, val(), 0, 64);
         } else if (a == "--seed") {
-            s.seed = uint64_t(to_int(a, val(), 0, 1 << 30));
+            s.seed = uint64_t(to_int(cli, val(), 0, 1 << 30));
         } else if (a == "--device") {
             device = val();
         } else if (a == "--backend") {
@@ -209,7 +200,7 @@ int main(int argc, char **argv)
         } else if (a == "--quiet") {
             quiet = true;
         } else {
-            die("unknown option " + a + " (see --help)");
+            cli.unknown();
         }
     }
     try {

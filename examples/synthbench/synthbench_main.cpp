@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli.hpp"
 #include "dump_io.hpp"
 #include "fpgray/fpgray.hpp"
 #include "plot.hpp"
@@ -41,18 +42,12 @@ const char kUsage[] =
     "  --quiet           no per-size progress\n"
     "Exit status 0 only if every ray verified.\n";
 
-[[noreturn]] void die(const std::string &m)
-{
-    std::fprintf(stderr, "fpgray-synthbench: %s\n", m.c_str());
-    std::exit(2);
-}
-
-uint64_t to_u64(const std::string &opt, const char *v)
+uint64_t to_u64(const Cli &cli, const char *v)
 {
     char *end = nullptr;
     const unsigned long long x = std::strtoull(v, &end, 10);
     if (!*v || *end)
-        die(opt + " needs a whole number");
+        cli.die(cli.opt() + " needs a whole number");
     return x;
 }
 
@@ -69,17 +64,12 @@ int main(int argc, char **argv)
     std::vector<size_t> sweep;
     uint64_t nbatches = 10000, budget = 1000000, runs = 3;
     bool quiet = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> const char * {
-            if (i + 1 >= argc)
-                die(a + " needs a value (see --help)");
-            return argv[++i];
-        };
-        if (a == "--help" || a == "-h") {
-            std::fputs(kUsage, stdout);
-            return 0;
-        } else if (a == "--mesh") {
+    Cli cli(argc, argv, "fpgray-synthbench", kUsage, 2);
+    auto die = [&](const std::string &m) { cli.die(m); };
+    while (cli.next()) {
+        const std::string &a = cli.opt();
+        auto val = [&] { return cli.value(); };
+        if (a == "--mesh") {
             mesh_file = val();
         } else if (a == "--rays") {
             rays_file = val();
@@ -89,13 +79,13 @@ int main(int argc, char **argv)
             std::stringstream ss(val());
             std::string item;
             while (std::getline(ss, item, ','))
-                sweep.push_back(size_t(to_u64(a, item.c_str())));
+                sweep.push_back(size_t(to_u64(cli, item.c_str())));
         } else if (a == "--batches") {
-            nbatches = to_u64(a, val());
+            nbatches = to_u64(cli, val());
         } else if (a == "--ray-budget") {
-            budget = to_u64(a, val());
+            budget = to_u64(cli, val());
         } else if (a == "--runs") {
-            runs = std::max<uint64_t>(1, to_u64(a, val()));
+            runs = std::max<uint64_t>(1, to_u64(cli, val()));
         } else if (a == "--csv") {
             csv = val();
         } else if (a == "--plot") {
@@ -103,7 +93,7 @@ int main(int argc, char **argv)
         } else if (a == "--quiet") {
             quiet = true;
         } else {
-            die("unknown option " + a + " (see --help)");
+            cli.unknown();
         }
     }
     if (mesh_file.empty() || rays_file.empty())
