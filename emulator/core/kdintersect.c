@@ -12,7 +12,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "geometry.h"
+#include "geometry_impl.h"
 
 struct todo {
 	uint32_t node;
@@ -69,7 +69,7 @@ static int test_triangle(const struct fpg_ram *ram,
 		res->error = FPG_RAYERR_PRIM_RANGE;
 		return 0;
 	}
-	if (!fpg_triangle_intersect(p0, p1, p2, ray, &hit))
+	if (!fpgi_triangle_intersect(p0, p1, p2, ray, &hit))
 		return 0;
 	/* GeometricPrimitive::Intersect sets ray.tMax to the hit */
 	ray->tmax = hit.t;
@@ -111,7 +111,7 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 	ray.d[0] = in->dx; ray.d[1] = in->dy; ray.d[2] = in->dz;
 	ray.tmax = in->rtmax;
 
-	if (!fpg_bounds_intersect(sc->bmin, sc->bmax, &ray, &tmin, &tmax))
+	if (!fpgi_bounds_intersect(sc->bmin, sc->bmax, &ray, &tmin, &tmax))
 		return;
 
 	inv_dir[0] = 1 / ray.d[0];
@@ -133,7 +133,7 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		if ((node.flags & 3u) != FPG_NODE_LEAF) {
 			struct fpg_trav_step st;
 
-			fpg_inner_step(&ray, inv_dir, node.flags & 3u,
+			fpgi_inner_step(&ray, inv_dir, node.flags & 3u,
 				       node.split, cur + 1, node.above_child,
 				       tmin, tmax, &st);
 			if (st.pushed) {
