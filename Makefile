@@ -84,8 +84,8 @@ test-driver: driver
 
 # an interactive guest with one card, for driver work (leave: poweroff -f)
 vm: driver
-	FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
-	  $(GUEST_TOOLS) $(wildcard $(RELEASE)/examples/hello/hello_*) $(DRIVER_KO)
+	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_INTERACTIVE=1 tests/vm/boot.sh $(BUILD) interactive "-device fpgray" -- \
+	  $(GUEST_ALL)
 
 test:
 	@scripts/run-tests.sh $(BUILD)
