@@ -77,15 +77,6 @@ inline CompareStats judge(const MeshCase &c, const std::vector<TestRay> &rays,
     return st;
 }
 
-inline std::string param_name(const std::string &file)
-{
-    std::string s = file.substr(0, file.find('.'));
-    for (char &ch : s)
-        if (!isalnum(static_cast<unsigned char>(ch)))
-            ch = '_';
-    return s;
-}
-
 }  // namespace fpgtest
 
 #endif

@@ -69,6 +69,6 @@ TEST_P(Meshes, OcclusionMatchesEmbree)
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMeshes, Meshes, ::testing::ValuesIn(all_scene_names()),
-                         [](const auto &p) { return param_name(p.param); });
+                         [](const auto &p) { return scene_param_name(p.param); });
 
 }  // namespace

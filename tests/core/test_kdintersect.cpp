@@ -138,13 +138,7 @@ TEST_P(Scenes, BarycentricsMatchTheOracle)
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMeshes, Scenes, ::testing::ValuesIn(all_scene_names()),
-                         [](const auto &param_info) {
-                             std::string s = param_info.param.substr(0, param_info.param.find('.'));
-                             for (char &ch : s)
-                                 if (!isalnum(static_cast<unsigned char>(ch)))
-                                     ch = '_';
-                             return s;
-                         });
+                         [](const auto &p) { return scene_param_name(p.param); });
 
 TEST(KdIntersect, ThreadsGiveBitIdenticalResults)
 {

@@ -120,13 +120,8 @@ TEST_P(Dumps, SynthbenchVerifiesEveryRay)
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMeshes, Dumps, ::testing::ValuesIn(all_scene_names()), [](const auto &p) {
-    std::string s = p.param.substr(0, p.param.find('.'));
-    for (char &c : s)
-        if (!isalnum(static_cast<unsigned char>(c)))
-            c = '_';
-    return s;
-});
+INSTANTIATE_TEST_SUITE_P(AllMeshes, Dumps, ::testing::ValuesIn(all_scene_names()),
+                         [](const auto &p) { return scene_param_name(p.param); });
 
 TEST(Tools, SynthbenchFailsOnACorruptedReferenceAndNamesTheRays)
 {

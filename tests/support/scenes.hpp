@@ -17,6 +17,17 @@ inline std::vector<std::string> all_scene_names()
     return {"cornell_box.obj", "teapot.obj", "stanford-bunny.obj", "sponza-dabrovic.obj"};
 }
 
+// A GoogleTest parameter name for a scene file: "stanford-bunny.obj" ->
+// "stanford_bunny".
+inline std::string scene_param_name(const std::string &file)
+{
+    std::string s = file.substr(0, file.find('.'));
+    for (char &ch : s)
+        if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9')))
+            ch = '_';
+    return s;
+}
+
 }  // namespace fpgtest
 
 #endif
