@@ -331,6 +331,15 @@ void check_scene(const Scene::State *st, const Core *core)
         throw Error(ErrorCode::InvalidArgument, "the scene was lost by a reset of the card");
 }
 
+// The checks every batch call makes before it touches the card.
+void check_batch(const Scene::State *st, const Core *core, const void *rays, const void *out,
+                 size_t n, const char *what)
+{
+    check_scene(st, core);
+    if (n && (!rays || !out))
+        throw Error(ErrorCode::InvalidArgument, std::string(what) + ": null ray or result buffer");
+}
+
 // Barycentrics of a hit point, for cards without KdINTB.
 void barycentrics(const fpg_vertex *v, const Ray &r, float t, float *u, float *w)
 {
@@ -437,9 +446,7 @@ void run_rays(Core &core, const Scene::State &st, const Ray *rays, size_t n, boo
 
 void Device::intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
-    check_scene(scene.state_.get(), impl_->core.get());
-    if (n && (!rays || !hits))
-        throw Error(ErrorCode::InvalidArgument, "intersect: null ray or hit buffer");
+    check_batch(scene.state_.get(), impl_->core.get(), rays, hits, n, "intersect");
     run_rays(*impl_->core, *scene.state_, rays, n, false, hits, nullptr, impl_->batch_limit);
 }
 
@@ -452,9 +459,7 @@ std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &r
 
 void Device::occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
-    check_scene(scene.state_.get(), impl_->core.get());
-    if (n && (!rays || !out))
-        throw Error(ErrorCode::InvalidArgument, "occluded: null ray or result buffer");
+    check_batch(scene.state_.get(), impl_->core.get(), rays, out, n, "occluded");
     run_rays(*impl_->core, *scene.state_, rays, n, true, nullptr, out, impl_->batch_limit);
 }
 
@@ -468,9 +473,7 @@ std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray>
 std::future<void> Device::submit_intersect(const Scene &scene, const Ray *rays, Hit *hits,
                                            size_t n)
 {
-    check_scene(scene.state_.get(), impl_->core.get());
-    if (n && (!rays || !hits))
-        throw Error(ErrorCode::InvalidArgument, "submit_intersect: null ray or hit buffer");
+    check_batch(scene.state_.get(), impl_->core.get(), rays, hits, n, "submit_intersect");
     // the scene stays loaded until the job has run
     auto core = impl_->core;
     auto st = scene.state_;
@@ -482,9 +485,7 @@ std::future<void> Device::submit_intersect(const Scene &scene, const Ray *rays, 
 std::future<void> Device::submit_occluded(const Scene &scene, const Ray *rays, uint8_t *out,
                                           size_t n)
 {
-    check_scene(scene.state_.get(), impl_->core.get());
-    if (n && (!rays || !out))
-        throw Error(ErrorCode::InvalidArgument, "submit_occluded: null ray or result buffer");
+    check_batch(scene.state_.get(), impl_->core.get(), rays, out, n, "submit_occluded");
     auto core = impl_->core;
     auto st = scene.state_;
     const size_t limit = impl_->batch_limit;

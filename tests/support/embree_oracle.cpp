@@ -49,22 +49,27 @@ EmbreeScene::~EmbreeScene()
     rtcReleaseDevice(device_);
 }
 
+static void fill(RTCRay &ray, const TestRay &r)
+{
+    ray.org_x = r.o[0];
+    ray.org_y = r.o[1];
+    ray.org_z = r.o[2];
+    ray.dir_x = r.d[0];
+    ray.dir_y = r.d[1];
+    ray.dir_z = r.d[2];
+    ray.tnear = 0;
+    ray.tfar = r.tmax;
+    ray.mask = 0xffffffffu;
+    ray.flags = 0;
+    ray.time = 0;
+}
+
 RefHit EmbreeScene::intersect(const TestRay &r) const
 {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
-    rh.ray.org_x = r.o[0];
-    rh.ray.org_y = r.o[1];
-    rh.ray.org_z = r.o[2];
-    rh.ray.dir_x = r.d[0];
-    rh.ray.dir_y = r.d[1];
-    rh.ray.dir_z = r.d[2];
-    rh.ray.tnear = 0;
-    rh.ray.tfar = r.tmax;
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.flags = 0;
-    rh.ray.time = 0;
+    fill(rh.ray, r);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene_, &ctx, &rh);
@@ -84,17 +89,7 @@ bool EmbreeScene::occluded(const TestRay &r) const
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray;
-    ray.org_x = r.o[0];
-    ray.org_y = r.o[1];
-    ray.org_z = r.o[2];
-    ray.dir_x = r.d[0];
-    ray.dir_y = r.d[1];
-    ray.dir_z = r.d[2];
-    ray.tnear = 0;
-    ray.tfar = r.tmax;
-    ray.mask = 0xffffffffu;
-    ray.flags = 0;
-    ray.time = 0;
+    fill(ray, r);
     rtcOccluded1(scene_, &ctx, &ray);
     return ray.tfar == -std::numeric_limits<float>::infinity();
 }
