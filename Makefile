@@ -5,6 +5,9 @@ RELEASE := $(BUILD)/release
 ASAN    := $(BUILD)/asan
 CMAKE_FLAGS ?=
 JOBS    ?= $(shell nproc)
+# make test runs these stages in order; each mk/*.mk file adds its own
+# targets and appends its stage (TEST_STAGES += test-foo)
+TEST_STAGES := test-host test-asan test-qemu test-vm test-driver
 
 .PHONY: all deps build qemu test test-host test-asan test-qemu test-vm test-driver driver vm vm-prepare demo bench install clean
 
@@ -88,7 +91,7 @@ vm: driver
 	  $(GUEST_ALL)
 
 test:
-	@scripts/run-tests.sh $(BUILD)
+	@scripts/run-tests.sh $(BUILD) $(TEST_STAGES)
 
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
@@ -103,3 +106,6 @@ install: build
 
 clean:
 	rm -rf $(BUILD)
+
+# parts with targets of their own (pbrt, fuzzing, packages, ...)
+include $(sort $(wildcard mk/*.mk))
