@@ -6,6 +6,10 @@ add_library(fpgray_core_obj OBJECT
   functions.c
   geometry.c
   kdintersect.c
+  timing_cache.c
+  timing_design.c
+  timing_model.c
+  timing_pcie.c
   workers.c)
 target_include_directories(fpgray_core_obj
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>

@@ -10,6 +10,7 @@
 #include "kdintersect.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "geometry_impl.h"
@@ -81,9 +82,47 @@ static int test_triangle(const struct fpg_ram *ram,
 	return 1;
 }
 
-void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
-		      const struct inIntersectRay *in, enum fpg_kd_mode mode,
-		      struct fpg_kd_result *res)
+/* The trace hook: a no-op (removed by the compiler) on the untimed path,
+ * where tr is the constant NULL. */
+static void trace_op(struct fpg_kd_trace *tr, unsigned kind, uint32_t count,
+		     uint32_t index)
+{
+	struct fpg_kd_op *op;
+
+	if (tr->n == tr->cap) {
+		size_t cap = tr->cap ? 2 * tr->cap : 64;
+		struct fpg_kd_op *ops;
+
+		if (tr->oom)
+			return;
+		ops = realloc(tr->ops, cap * sizeof(*ops));
+		if (!ops) {
+			tr->oom = 1;
+			return;
+		}
+		tr->ops = ops;
+		tr->cap = cap;
+	}
+	op = &tr->ops[tr->n++];
+	op->kind = (uint8_t)kind;
+	op->rsvd = 0;
+	op->count = (uint16_t)(count > 0xffffu ? 0xffffu : count);
+	op->index = index;
+}
+
+#define TRACE(kind, count, index) \
+	do { if (tr) trace_op(tr, kind, count, index); } while (0)
+
+void fpg_kd_trace_free(struct fpg_kd_trace *trace)
+{
+	free(trace->ops);
+	memset(trace, 0, sizeof(*trace));
+}
+
+static inline __attribute__((always_inline)) void
+kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
+	     const struct inIntersectRay *in, enum fpg_kd_mode mode,
+	     struct fpg_kd_result *res, struct fpg_kd_trace *tr)
 {
 	struct todo todo[FPG_STACK_DEPTH];
 	struct fpg_ray ray;
@@ -133,6 +172,7 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		if ((node.flags & 3u) != FPG_NODE_LEAF) {
 			struct fpg_trav_step st;
 
+			TRACE(FPG_KDOP_INNER, 0, cur);
 			fpgi_inner_step(&ray, inv_dir, node.flags & 3u,
 				       node.split, cur + 1, node.above_child,
 				       tmin, tmax, &st);
@@ -153,8 +193,10 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		}
 
 		/* leaf */
+		TRACE(FPG_KDOP_LEAF, node.nprims, cur);
 		if (node.nprims == 1) {
 			++steps;
+			TRACE(FPG_KDOP_TRI, 1, node.one_primitive);
 			if (test_triangle(ram, sc, node.one_primitive, &ray,
 					  res) && mode == FPG_KD_ANY)
 				break;
@@ -176,6 +218,17 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 					break;
 				}
 				prim = ram->lines[line].w[j % FPG_PRIMIDX_PER_LINE];
+				if (tr && (i == 0 ||
+					   j % FPG_PRIMIDX_PER_LINE == 0)) {
+					uint32_t left = FPG_PRIMIDX_PER_LINE -
+						(uint32_t)(j % FPG_PRIMIDX_PER_LINE);
+
+					if (left > node.nprims - i)
+						left = node.nprims - i;
+					TRACE(FPG_KDOP_IDX, left,
+					      (uint32_t)(line - sc->primidx_base));
+				}
+				TRACE(FPG_KDOP_TRI, 1, prim);
 				if (test_triangle(ram, sc, prim, &ray, res) &&
 				    mode == FPG_KD_ANY)
 					break;
@@ -191,6 +244,10 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		cur = todo[pos].node;
 		tmin = todo[pos].tmin;
 		tmax = todo[pos].tmax;
+		/* pbrt ends here if the ray's hit is nearer than the node: the
+		 * card's kdcompare/kdleaf finish the ray instead of fetching */
+		if (!(mode == FPG_KD_NEAREST && ray.tmax < tmin))
+			TRACE(FPG_KDOP_POP, 0, cur);
 	}
 
 	res->steps = steps;
@@ -201,4 +258,22 @@ void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		res->prim = 0;
 		res->b1 = res->b2 = 0;
 	}
+}
+
+void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
+		      const struct inIntersectRay *in, enum fpg_kd_mode mode,
+		      struct fpg_kd_result *res)
+{
+	kd_intersect(ram, sc, in, mode, res, NULL);
+}
+
+void fpg_kd_intersect_traced(const struct fpg_ram *ram,
+			     const struct fpg_scene *sc,
+			     const struct inIntersectRay *in,
+			     enum fpg_kd_mode mode, struct fpg_kd_result *res,
+			     struct fpg_kd_trace *trace)
+{
+	trace->n = 0;
+	trace->oom = 0;
+	kd_intersect(ram, sc, in, mode, res, trace);
 }
