@@ -3,6 +3,7 @@
 # libfpgray (its in-process card) and into a static library for the tests.
 add_library(fpgray_core_obj OBJECT
   card.c
+  card_timing.c
   functions.c
   geometry.c
   kdintersect.c

@@ -11,6 +11,7 @@
 #include "functions.h"
 #include "kdintersect.h"
 #include "workers.h"
+#include "card_timing.h"
 
 /* Rays per chunk handed to a worker thread. */
 #define RAY_CHUNK 64
@@ -120,6 +121,10 @@ struct fpg_card {
 
 	struct fpg_pool *pool;
 	struct batch_stats *wstats;
+
+	/* the card's clock (NULL: untimed); tm_base: trace index of fl[0] */
+	struct fpg_card_timing *timing;
+	long tm_base;
 };
 
 static const struct op_info *find_op(uint32_t op)
@@ -149,6 +154,7 @@ void fpg_card_config_default(struct fpg_card_config *cfg)
 	cfg->outbuf_blocks = FPG_OUTBUF_BLOCKS_DEFAULT;
 	cfg->wdt_timeout_ms = FPG_WDT_TIMEOUT_MS_DEFAULT;
 	cfg->threads = 1;
+	cfg->design[0] = 0;
 }
 
 struct fpg_card *fpg_card_new(const struct fpg_card_config *cfg,
@@ -178,6 +184,15 @@ struct fpg_card *fpg_card_new(const struct fpg_card_config *cfg,
 		fpg_card_free(c);
 		return NULL;
 	}
+	c->tm_base = -1;
+	c->cfg.design[sizeof(c->cfg.design) - 1] = 0;
+	if (c->cfg.design[0]) {
+		c->timing = fpg_ct_new(c->cfg.design, NULL, 0);
+		if (!c->timing) {
+			fpg_card_free(c);
+			return NULL;
+		}
+	}
 	c->now_ns = now_ns;
 	c->last_alive_ns = now_ns;
 	return c;
@@ -187,6 +202,7 @@ void fpg_card_free(struct fpg_card *c)
 {
 	if (!c)
 		return;
+	fpg_ct_free(c->timing);
 	fpg_pool_free(c->pool);
 	free(c->wstats);
 	free(c->fl);
@@ -300,9 +316,19 @@ static void finish_ray(struct fpg_card *c, const struct in_flight *f,
 	struct fpg_kd_result r;
 	struct fpg_block out[2];
 
-	fpg_kd_intersect(&ram, &c->scenes[f->slot], &f->ray,
-			 f->op == FPG_OP_KDOCC ? FPG_KD_ANY : FPG_KD_NEAREST,
-			 &r);
+	enum fpg_kd_mode mode = f->op == FPG_OP_KDOCC ? FPG_KD_ANY :
+							 FPG_KD_NEAREST;
+
+	if (c->timing && c->tm_base >= 0)
+		fpg_kd_intersect_traced(&ram, &c->scenes[f->slot], &f->ray,
+					mode, &r,
+					fpg_ct_trace(c->timing,
+						     (size_t)c->tm_base +
+						     (size_t)(f - c->fl),
+						     f->slot));
+	else
+		fpg_kd_intersect(&ram, &c->scenes[f->slot], &f->ray, mode,
+				 &r);
 	ray_result_blocks(f, &r, out);
 	ob_fill(c, f->seq, out, out_blocks_of(f->op));
 	st->rays++;
@@ -344,9 +370,16 @@ static void flush_in_flight(struct fpg_card *c)
 
 	if (!c->nfl)
 		return;
+	if (c->timing)
+		c->tm_base = fpg_ct_reserve(c->timing, c->nfl);
 	fpg_pool_run(c->pool, c->nfl, RAY_CHUNK, finish_range, c);
 	for (i = 0; i < c->nfl; ++i)
 		blocks += out_blocks_of(c->fl[i].op);
+	if (c->timing && c->tm_base >= 0)
+		fpg_ct_commit(c->timing, c->nfl, c->fl[0].op == FPG_OP_KDINTB ?
+			      FPG_KDINTB_IN : FPG_KDINT_IN,
+			      out_blocks_of(c->fl[0].op));
+	c->tm_base = -1;
 	c->nfl = 0;
 	merge_stats(c, blocks);
 }
@@ -443,6 +476,8 @@ static void do_chgscn(struct fpg_card *c, const struct fpg_block *unit)
 	sc = &c->scenes[u.slot];
 	c->cur_slot = u.slot;
 	memset(sc, 0, sizeof(*sc));
+	if (c->timing)
+		fpg_ct_chgscn(c->timing);
 	if (!(u.flags & FPG_SCN_VALID))
 		return; /* unload */
 
@@ -580,6 +615,8 @@ static void end_command(struct fpg_card *c)
 	c->stage_n = 0;
 	if (!c->manual)
 		flush_in_flight(c);
+	if (c->timing)
+		fpg_ct_end_command(c->timing);
 }
 
 /* A new command arrived while STORE still owed lines: the previous
@@ -725,6 +762,8 @@ static void card_reset(struct fpg_card *c, int by_watchdog)
 	memset(&c->pio_in, 0, sizeof(c->pio_in));
 	if (!by_watchdog)
 		c->reset_ack = 1;
+	if (c->timing)
+		fpg_ct_reset(c->timing);
 	if (c->reset_hook)
 		c->reset_hook(c->reset_opaque, by_watchdog);
 }
@@ -815,6 +854,8 @@ uint32_t fpg_card_read_register(struct fpg_card *c, uint32_t word)
 		if (word >= FPG_REG_ERRCNT_BASE &&
 		    word < FPG_REG_ERRCNT_BASE + FPG_ERRCNT_COUNT)
 			return c->errcnt[word - FPG_REG_ERRCNT_BASE];
+		if (c->timing && fpg_ct_read_register(c->timing, word, &i))
+			return i;
 		return FPG_EMPTY_WORD;
 	}
 }
@@ -840,6 +881,9 @@ uint32_t fpg_card_mmio_read(struct fpg_card *c, uint32_t offset)
 	}
 	if (offset >= FPG_REG_OFFSET(FPG_REG_WORD_BASE) &&
 	    offset <= FPG_REG_OFFSET(FPG_REG_LAST))
+		return fpg_card_read_register(c, offset / 4);
+	if (offset >= FPG_REG_OFFSET(FPG_REG_TM_BASE) &&
+	    offset <= FPG_REG_OFFSET(FPG_REG_TM_LAST))
 		return fpg_card_read_register(c, offset / 4);
 	switch (offset) {
 	case FPG_RST_RESET:
@@ -873,6 +917,11 @@ void fpg_card_mmio_write(struct fpg_card *c, uint32_t offset, uint32_t value)
 	}
 	if (offset == FPG_REG_OFFSET(FPG_REG_ERROR)) {
 		c->error &= ~value;
+		return;
+	}
+	if (c->timing && offset >= FPG_REG_OFFSET(FPG_REG_TM_BASE) &&
+	    offset <= FPG_REG_OFFSET(FPG_REG_TM_LAST)) {
+		fpg_ct_write_register(c->timing, offset / 4, value);
 		return;
 	}
 	switch (offset) {

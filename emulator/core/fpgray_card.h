@@ -34,6 +34,10 @@ struct fpg_card_config {
 	uint32_t outbuf_blocks;  /* output buffer entries, 16 .. 2^24 */
 	uint32_t wdt_timeout_ms; /* watchdog timeout */
 	unsigned threads;        /* threads for kdintersect batches (>= 1) */
+	/* The card's clock: "" = untimed (the default, today's speed), or a
+	 * design spec for the cycle model (emulator/core/timing_design.h,
+	 * docs/timing.md): "2Is", "custom,traversal=4,cache=256,...". */
+	char design[160];
 };
 
 /* Completion order of the rays in flight (a test hook: the resorting must

@@ -655,11 +655,13 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 			++i;
 			continue;
 		}
+		/* the fetch latency: request to data (an in-order fetcher
+		 * may hold the data longer; that shows in the throughput) */
 		if (w->hit) {
-			f->st.hit_latency_sum += now - w->accepted;
+			f->st.hit_latency_sum += w->ready - w->accepted;
 			f->st.hit_count++;
 		} else {
-			f->st.ram_latency_sum += now - w->accepted;
+			f->st.ram_latency_sum += w->ready - w->accepted;
 			f->st.ram_count++;
 		}
 		fetcher_emit(t, f, fi, w->tok, now);
