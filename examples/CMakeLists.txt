@@ -47,6 +47,13 @@ if(FPGRAY_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "ray 0: hit triangle [0-9]+.*occluded 1.*ray 1: hit.*ray 2: miss, occluded 0.*ray 3: miss, occluded 0")
 endif()
 
+# fpgray-explore: design exploration on the card's clock (docs/timing.md)
+add_executable(fpgray-explore explore/explore_main.cpp explore/pbrt_scene.cpp)
+target_include_directories(fpgray-explore PRIVATE explore)
+target_link_libraries(fpgray-explore PRIVATE fpgray_examples_common)
+set_target_properties(fpgray-explore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tools)
+install(TARGETS fpgray-explore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 pkg_check_modules(LIBPCI REQUIRED IMPORTED_TARGET libpci)
 add_executable(fpgray-dump dump/dump_main.cpp)
 add_executable(fpgray-synthbench synthbench/synthbench_main.cpp)

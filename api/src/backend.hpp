@@ -20,11 +20,18 @@ public:
     // DeviceError with the card's new error bits, Timeout, System.
     virtual void transfer(const Transfer &t) = 0;
     virtual uint32_t read_register(uint32_t word) = 0;
+    // The timing registers' one writable word (FPG_REG_TM_RAY_SELECT);
+    // cards without it refuse.
+    virtual void write_register(uint32_t, uint32_t)
+    {
+        throw Error(ErrorCode::NotSupported, "this card has no writable timing registers");
+    }
     virtual void reset() = 0;
     virtual DeviceInfo info() = 0;
 };
 
-// "emu" or "emu:key=value,...": threads, functions, ram_mib, outbuf
+// "emu" or "emu:key=value,...": threads, functions, ram_mib, outbuf, and
+// design=SPEC last (the card's clock, docs/timing.md)
 std::unique_ptr<Backend> make_emu_backend(const std::string &spec);
 // a character device of fpgray.ko
 std::unique_ptr<Backend> make_kernel_backend(const std::string &path);

@@ -2,6 +2,7 @@
 // The in-process card: emulator/core behind the same transfer contract as
 // the kernel driver, running the same period schedule.
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include "backend.hpp"
 #include "fpgray/schedule.h"
 #include "fpgray_card.h"
+#include "timing_design.h"
 
 namespace fpgray {
 
@@ -57,7 +59,20 @@ fpg_card_config parse_spec(const std::string &spec)
     auto colon = spec.find(':');
     if (colon == std::string::npos)
         return cfg;
-    std::stringstream ss(spec.substr(colon + 1));
+    std::string rest = spec.substr(colon + 1);
+    // design= takes the rest of the spec: a design spec has commas of its
+    // own ("design=custom,traversal=4,cache=256"), so it comes last
+    const size_t dpos = rest.rfind("design=", std::string::npos);
+    if (dpos != std::string::npos && (dpos == 0 || rest[dpos - 1] == ',')) {
+        const std::string design = rest.substr(dpos + 7);
+        if (design.empty() || design.size() >= sizeof(cfg.design))
+            throw Error(ErrorCode::NoDevice, "emu option 'design' needs a design spec of at most " +
+                                                 std::to_string(sizeof(cfg.design) - 1) +
+                                                 " characters");
+        std::snprintf(cfg.design, sizeof(cfg.design), "%s", design.c_str());
+        rest.resize(dpos ? dpos - 1 : 0);
+    }
+    std::stringstream ss(rest);
     std::string item;
     while (std::getline(ss, item, ',')) {
         auto eq = item.find('=');
@@ -78,7 +93,7 @@ fpg_card_config parse_spec(const std::string &spec)
             cfg.outbuf_blocks = uint32_t(v);
         else
             throw Error(ErrorCode::NoDevice, "unknown emu option '" + key +
-                                                 "' (threads, functions, ram_mib, outbuf)");
+                                                 "' (threads, functions, ram_mib, outbuf, design)");
     }
     return cfg;
 }
@@ -88,6 +103,12 @@ public:
     explicit EmuBackend(const std::string &spec) : spec_(spec)
     {
         fpg_card_config cfg = parse_spec(spec);
+        if (cfg.design[0]) {
+            fpg_design d;
+            char why[160];
+            if (fpg_design_parse(cfg.design, &d, why, sizeof(why)))
+                throw Error(ErrorCode::NoDevice, std::string("emu: ") + why);
+        }
         card_ = fpg_card_new(&cfg, now_ns());
         if (!card_)
             throw Error(ErrorCode::NoDevice, "emu: the card configuration is out of range or "
@@ -146,6 +167,12 @@ public:
     }
 
     uint32_t read_register(uint32_t word) override { return reg(word); }
+
+    void write_register(uint32_t word, uint32_t value) override
+    {
+        std::lock_guard<std::mutex> lock(card_lock_);
+        fpg_card_mmio_write(card_, FPG_REG_OFFSET(word), value);
+    }
 
     void reset() override
     {

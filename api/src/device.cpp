@@ -229,6 +229,70 @@ uint32_t Device::read_register(uint32_t word) const
     return impl_->core->backend->read_register(word);
 }
 
+CardStats Device::stats() const
+{
+    Backend &b = *impl_->core->backend;
+    CardStats s;
+    const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
+    if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_TIMED))
+        return s;
+    s.timed = true;
+    s.statistics = (status & FPG_TM_STATUS_STATS) != 0;
+    s.traversal_instances = int((status >> FPG_TM_STATUS_TRAV_SHIFT) & 0xff);
+    s.intersection_instances = int((status >> FPG_TM_STATUS_ISECT_SHIFT) & 0xff);
+    const uint32_t lo = b.read_register(FPG_REG_TM_CYCLES_LO);  // latches HI
+    s.cycles = uint64_t(b.read_register(FPG_REG_TM_CYCLES_HI)) << 32 | lo;
+    s.last_transfer_cycles = b.read_register(FPG_REG_TM_LAST_CYCLES);
+    if (!s.statistics)
+        return s;
+    auto centi = [&](uint32_t w) { return b.read_register(w) / 100.0; };
+    s.last_kdintersect_cycles = b.read_register(FPG_REG_TM_LAST_KD);
+    s.raw_latency = centi(FPG_REG_TM_RAW_AVG);
+    s.output_latency = centi(FPG_REG_TM_OUT_AVG);
+    s.cache_latency = centi(FPG_REG_TM_CACHE_LAT);
+    s.ram_latency = centi(FPG_REG_TM_RAM_LAT);
+    s.hit_rate_pct = centi(FPG_REG_TM_HIT_AVG);
+    s.max_in_flight = b.read_register(FPG_REG_TM_IN_FLIGHT);
+    s.newray_stalls = b.read_register(FPG_REG_TM_NEWRAY_STALLS);
+    s.stack_stalls = b.read_register(FPG_REG_TM_STACK_STALLS);
+    s.fetch_stalls = b.read_register(FPG_REG_TM_FETCH_STALLS);
+    const uint32_t n = std::min(b.read_register(FPG_REG_TM_FETCHERS), 64u);
+    for (uint32_t k = 0; k < n; ++k) {
+        const uint32_t f = b.read_register(FPG_REG_TM_FETCHER + k);
+        FetcherStats fs;
+        fs.kind = int(f >> FPG_TM_FETCHER_KIND_SHIFT);
+        fs.instance = int((f >> FPG_TM_FETCHER_INST_SHIFT) & 0xff);
+        fs.hit_rate_pct = (f & FPG_TM_FETCHER_RATE_MASK) / 100.0;
+        s.fetchers.push_back(fs);
+    }
+    return s;
+}
+
+RayOperations Device::ray_operations(uint32_t index) const
+{
+    Backend &b = *impl_->core->backend;
+    const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
+    if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_STATS))
+        throw Error(ErrorCode::NotSupported, "ray_operations: the card is not a timed \"s\" design");
+    b.write_register(FPG_REG_TM_RAY_SELECT, index);
+    uint32_t w[8];
+    for (uint32_t k = 0; k < 8; ++k)
+        w[k] = b.read_register(FPG_REG_TM_RAY_OPS + k);
+    if (w[0] == FPG_EMPTY_WORD)
+        throw Error(ErrorCode::InvalidArgument,
+                    "ray_operations: ray " + std::to_string(index) + " is not in the last transfer");
+    RayOperations r;
+    r.t = w[0];
+    r.i = w[1];
+    r.nf = w[2];
+    r.nfp = w[3];
+    r.pf = w[4];
+    r.l = w[5];
+    r.c = w[6];
+    r.latency = w[7];
+    return r;
+}
+
 void Device::reset()
 {
     Core &c = *impl_->core;

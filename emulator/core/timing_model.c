@@ -48,13 +48,14 @@ static int q_push(struct queue *q, uint32_t v)
 		if (!b)
 			return -1;
 		for (i = 0; i < q->n; ++i)
-			b[i] = q->b[(q->head + i) % q->cap];
+			b[i] = q->b[(q->head + i) & (q->cap - 1)];
 		free(q->b);
 		q->b = b;
 		q->head = 0;
 		q->cap = cap;
 	}
-	q->b[(q->head + q->n) % q->cap] = v;
+	/* capacities are powers of two */
+	q->b[(q->head + q->n) & (q->cap - 1)] = v;
 	q->n++;
 	return 0;
 }
@@ -68,7 +69,7 @@ static uint32_t q_pop(struct queue *q)
 {
 	uint32_t v = q->b[q->head];
 
-	q->head = (q->head + 1) % q->cap;
+	q->head = (q->head + 1) & (q->cap - 1);
 	q->n--;
 	return v;
 }
@@ -155,6 +156,7 @@ struct fetcher {
 	uint8_t *window;     /* hit bits of the last FPG_TM_WINDOW requests */
 	uint32_t wpos;
 	struct fpg_tm_fetcher_stats st;
+	int blocked;         /* a request waits for room (only an event frees it) */
 	uint32_t out_to;     /* kdleaf of a pif, slot of a pf, element of an nf */
 };
 
@@ -190,12 +192,14 @@ struct fpg_timing {
 	uint32_t arb_rr;
 	uint32_t merger_rr, ram_rr;
 	uint64_t in_flight;
+	int stack_blocked, feed_blocked;
 
 	/* statistics */
 	uint64_t cycles, rays, ram_requests, newray_stalls, stack_stalls;
 	uint64_t max_in_flight;
 	uint64_t *win_raw, *win_out; /* rings of FPG_TM_WINDOW */
 	uint64_t win_n, win_pos;
+	uint64_t win_raw_sum, win_out_sum;
 	struct fpg_tm_fetcher_stats *fst;
 };
 
@@ -365,6 +369,9 @@ void fpg_timing_reset(struct fpg_timing *t)
 	t->cycles = t->rays = t->ram_requests = 0;
 	t->newray_stalls = t->stack_stalls = t->max_in_flight = 0;
 	t->win_n = t->win_pos = 0;
+	t->win_raw_sum = t->win_out_sum = 0;
+	memset(t->win_raw, 0, FPG_TM_WINDOW * sizeof(*t->win_raw));
+	memset(t->win_out, 0, FPG_TM_WINDOW * sizeof(*t->win_out));
 }
 
 /* ------------------------------------------------------------------ */
@@ -564,19 +571,21 @@ static void record(struct fetcher *f, int hit)
 
 /* Accept one request if the waitbuffer and, for a new miss, the
  * uniquewaitbuffer have room (the fetcher's rdy, 4.3.3). */
-static void fetcher_accept(struct fpg_timing *t, struct fetcher *f,
-			   uint32_t fi, uint64_t now)
+static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
+			  uint32_t fi, uint64_t now)
 {
 	struct wentry *w;
 	uint32_t tok, i;
 	uint64_t key;
 	int32_t us = -1;
 
+	f->blocked = 0;
 	if (!f->in.n)
-		return;
+		return 0;
 	if (f->wn == f->wcap) {
 		f->st.input_stalls++;
-		return;
+		f->blocked = 1;
+		return 0;
 	}
 	tok = q_front(&f->in);
 	key = key_of(t, tok);
@@ -593,7 +602,8 @@ static void fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 		if (us < 0) {
 			if (f->un == f->ucap) {
 				f->st.input_stalls++;
-				return;
+				f->blocked = 1;
+				return 0;
 			}
 			for (i = 0; i < f->ucap && f->u[i].used; ++i)
 				;
@@ -614,6 +624,7 @@ static void fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 	w->accepted = now;
 	f->wn++;
 	q_pop(&f->in);
+	return 1;
 }
 
 static void fetcher_emit(struct fpg_timing *t, struct fetcher *f,
@@ -709,7 +720,8 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 		struct fetcher *f = &t->f[t->merger_rr];
 		uint32_t fi = t->merger_rr;
 
-		t->merger_rr = (t->merger_rr + 1) % t->nfet;
+		if (++t->merger_rr == t->nfet)
+			t->merger_rr = 0;
 		tried++;
 		if (!f->req.n)
 			continue;
@@ -755,7 +767,7 @@ static int leaf_take(struct fpg_timing *t, uint32_t j, int *from_multi)
 static int arbiter_step(struct fpg_timing *t, uint64_t now)
 {
 	uint32_t slot, tries;
-	int more = 0;
+	int sent = 0;
 
 	for (slot = 0; slot < t->d.num_intersecttri; ++slot) {
 		int multi = 0;
@@ -782,11 +794,10 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 			t->multi_open[j] = !t->tk[tok].final;
 		t->arb_lock = t->tk[tok].final ? -1 : (int)j;
 		at(t, now + 1, D_FETCH_IN, t->f_pf + slot, 0, tok);
+		sent = 1;
 	}
-	for (slot = 0; slot < t->nleaf; ++slot)
-		if (t->single[slot].n || t->multi[slot].n)
-			more = 1;
-	return more;
+	/* what it could not send waits for a kdleaf's output: an event */
+	return sent;
 }
 
 /* ------------------------------------------------------------------ */
@@ -807,8 +818,10 @@ static int inner_step(struct fpg_timing *t, uint32_t k, uint64_t now)
 		tok = q_pop(q);
 	} else if (k == 0 && t->newray.n) {
 		if (!t->stacks_free) {
+			/* only a ray leaving frees one: an event */
 			t->stack_stalls++;
-			return 1;
+			t->stack_blocked = 1;
+			return 0;
 		}
 		tok = q_pop(&t->newray);
 		t->stacks_free--;
@@ -1043,6 +1056,8 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 
 		/* 2. FPGRayIF's input: a ray when its blocks are in and the
 		 * newray buffer (kdintersect's ready) has room */
+		t->feed_blocked = 0;
+		t->stack_blocked = 0;
 		if (fed < n && next_feed <= now) {
 			if (t->newray.n + t->in_prep < t->d.newray_buffer) {
 				uint32_t tok = tok_new(t, (uint32_t)fed, 0);
@@ -1060,10 +1075,11 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 					if (arrive && arrive[fed] > next_feed)
 						next_feed = arrive[fed];
 				}
+				busy = 1;
 			} else {
 				t->newray_stalls++;
+				t->feed_blocked = 1;
 			}
-			busy = 1;
 		}
 
 		/* 3. fetchers: forward ready data, then take a request */
@@ -1073,8 +1089,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 			if (!f->wn && !f->in.n)
 				continue;
 			busy |= fetcher_output(t, f, k, now);
-			fetcher_accept(t, f, k, now);
-			busy |= f->in.n != 0;
+			busy |= fetcher_accept(t, f, k, now);
 		}
 		/* 4. kdmemmerger */
 		busy |= merger_step(t, now);
@@ -1090,22 +1105,28 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		/* 7. the innernode chain, one ray per element a cycle */
 		for (k = 0; k < t->d.num_innernodes; ++k)
 			busy |= inner_step(t, k, now);
-		for (k = 0; k < t->d.num_innernodes; ++k)
-			busy |= t->inner_chain[k].n != 0;
-		busy |= t->reinsert.n != 0;
 
 		if (done_count == n)
 			break;
 		if (busy) {
 			now++;
 		} else {
-			/* nothing can move before the next event or input */
-			uint64_t next = next_event_time(t, now);
+			/* nothing can move before the next event or input: skip
+			 * there, counting the stalls of the skipped cycles */
+			uint64_t next = next_event_time(t, now), skipped;
 
-			if (fed < n && next_feed < next)
+			if (fed < n && !t->feed_blocked && next_feed < next)
 				next = next_feed > now ? next_feed : now + 1;
 			if (next == NEVER)
 				break; /* cannot happen: a ray is always somewhere */
+			skipped = next - now - 1;
+			if (t->stack_blocked)
+				t->stack_stalls += skipped;
+			if (t->feed_blocked)
+				t->newray_stalls += skipped;
+			for (k = 0; k < t->nfet; ++k)
+				if (t->f[k].blocked && t->f[k].in.n)
+					t->f[k].st.input_stalls += skipped;
 			now = next;
 		}
 	}
@@ -1130,8 +1151,14 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 				times[i].done = r->done;
 				times[i].out = o;
 			}
+			/* running sums over the window: statistics reads are
+			 * cheap whatever the window */
+			t->win_raw_sum -= t->win_raw[t->win_pos];
+			t->win_out_sum -= t->win_out[t->win_pos];
 			t->win_raw[t->win_pos] = r->done - r->enter;
 			t->win_out[t->win_pos] = o - r->enter;
+			t->win_raw_sum += t->win_raw[t->win_pos];
+			t->win_out_sum += t->win_out[t->win_pos];
 			t->win_pos = (t->win_pos + 1) % FPG_TM_WINDOW;
 			if (t->win_n < FPG_TM_WINDOW)
 				t->win_n++;
@@ -1151,7 +1178,6 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 
 void fpg_timing_stats(const struct fpg_timing *t, struct fpg_tm_stats *s)
 {
-	uint64_t i;
 	uint32_t k;
 
 	memset(s, 0, sizeof(*s));
@@ -1162,10 +1188,8 @@ void fpg_timing_stats(const struct fpg_timing *t, struct fpg_tm_stats *s)
 	s->stack_stalls = t->stack_stalls;
 	s->max_in_flight = t->max_in_flight;
 	s->window_rays = t->win_n;
-	for (i = 0; i < t->win_n; ++i) {
-		s->window_raw_sum += t->win_raw[i];
-		s->window_out_sum += t->win_out[i];
-	}
+	s->window_raw_sum = t->win_raw_sum;
+	s->window_out_sum = t->win_out_sum;
 	/* a snapshot the caller reads; the model itself does not change */
 	for (k = 0; k < t->nfet; ++k)
 		((struct fpg_timing *)t)->fst[k] = t->f[k].st;

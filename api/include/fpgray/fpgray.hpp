@@ -70,6 +70,38 @@ struct DeviceInfo {
     uint32_t resets = 0;
 };
 
+// The card's clock (docs/timing.md): what a timed card's registers say
+// (FPG_REG_TM_*). An untimed card gives timed = false and zeros; a timed
+// design without statistics ("1I", not "1Is") gives the cycle counts only.
+struct FetcherStats {
+    int kind = 0;            // 0 node fetcher (chain), 1 node fetcher (intersection
+                             // path), 2 primitive indices, 3 primitives
+    int instance = 0;
+    double hit_rate_pct = 0; // over its last 2048 requests
+};
+
+struct CardStats {
+    bool timed = false;
+    bool statistics = false;           // an "s" design
+    int traversal_instances = 0, intersection_instances = 0;
+    uint64_t cycles = 0;               // card cycles (100 MHz) since reset
+    uint32_t last_transfer_cycles = 0; // the last ray transfer, PCIe side included
+    uint32_t last_kdintersect_cycles = 0;  // its first ray in to last ray out
+    double raw_latency = 0;            // mean over the last 2048 rays, cycles
+    double output_latency = 0;         // the same up to the in-order output
+    double cache_latency = 0, ram_latency = 0;  // mean fetch latencies, cycles
+    double hit_rate_pct = 0;           // mean of the fetchers' hit rates
+    uint32_t max_in_flight = 0;
+    uint32_t newray_stalls = 0, stack_stalls = 0, fetch_stalls = 0;
+    std::vector<FetcherStats> fetchers;
+};
+
+// Operation counts of one ray of the last transfer (thesis 5.3.4).
+struct RayOperations {
+    uint32_t t = 0, i = 0, nf = 0, nfp = 0, pf = 0, l = 0, c = 0;
+    uint32_t latency = 0;  // cycles through kdintersect
+};
+
 class Backend;
 class Device;
 
@@ -109,6 +141,11 @@ public:
 
     DeviceInfo info() const;
     uint32_t read_register(uint32_t word) const;
+    // The card's clock and its statistics (a timed card: "emu:design=2Is").
+    CardStats stats() const;
+    // Operation counts of ray `index` of the last ray transfer; throws
+    // NotSupported unless the card is an "s" design that has it.
+    RayOperations ray_operations(uint32_t index) const;
     // Reset the card (acknowledge checked, then 500 ms on a real card).
     // Scenes uploaded before are gone: their handles become invalid for use.
     void reset();
