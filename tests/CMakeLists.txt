@@ -49,3 +49,8 @@ set_target_properties(fpgray-drvtest PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE
 add_executable(fpgray-stack-bench bench/fpgray_stack_bench.cpp support/embree_oracle.cpp)
 target_link_libraries(fpgray-stack-bench PRIVATE fpgray fpgray_test_support embree)
 set_target_properties(fpgray-stack-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+# make bench: the cycle model's own speed (docs/timing.md)
+add_executable(fpgray-timing-bench bench/timing_bench.cpp)
+target_include_directories(fpgray-timing-bench PRIVATE ${PROJECT_SOURCE_DIR}/emulator/core)
+target_link_libraries(fpgray-timing-bench PRIVATE fpgray fpgray_test_support)
+set_target_properties(fpgray-timing-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)

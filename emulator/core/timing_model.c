@@ -27,7 +27,8 @@
 
 #include "timing_cache.h"
 
-#define WHEEL 8192u /* > any latency (FPG_TM_MAX_LATENCY) */
+#define WHEEL_MIN 64u /* the wheel: a power of two above the design's
+			* longest single latency, small enough to stay in cache */
 #define NEVER UINT64_MAX
 
 /* ------------------------------------------------------------------ */
@@ -157,6 +158,7 @@ struct fetcher {
 	uint32_t wpos;
 	struct fpg_tm_fetcher_stats st;
 	int blocked;         /* a request waits for room (only an event frees it) */
+	uint64_t next_ready; /* earliest ready time in the waitbuffer */
 	uint32_t out_to;     /* kdleaf of a pif, slot of a pf, element of an nf */
 };
 
@@ -172,7 +174,8 @@ struct fpg_timing {
 	struct token *tk;
 	uint32_t ntk, tk_cap;
 	struct queue tk_free;
-	struct bucket wheel[WHEEL];
+	struct bucket *wheel;
+	uint32_t wmask;
 	uint64_t events;
 	uint64_t now;
 	int oom;
@@ -217,6 +220,7 @@ static int fetcher_init(struct fetcher *f, enum fpg_tm_fetcher_kind kind,
 			uint32_t lines, const struct fpg_design *d)
 {
 	memset(f, 0, sizeof(*f));
+	f->next_ready = NEVER;
 	f->st.kind = kind;
 	f->st.instance = inst;
 	f->inorder = inorder;
@@ -250,8 +254,10 @@ void fpg_timing_free(struct fpg_timing *t)
 	if (t->f)
 		for (i = 0; i < t->nfet; ++i)
 			fetcher_free(&t->f[i]);
-	for (i = 0; i < WHEEL; ++i)
-		free(t->wheel[i].e);
+	if (t->wheel)
+		for (i = 0; i <= t->wmask; ++i)
+			free(t->wheel[i].e);
+	free(t->wheel);
 	if (t->inner_chain)
 		for (i = 0; i < t->d.num_innernodes; ++i)
 			free(t->inner_chain[i].b);
@@ -291,6 +297,25 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	if (!t)
 		return NULL;
 	t->d = *d;
+	{
+		const uint32_t lat[] = { d->lat_prepare, d->lat_innernode,
+					 d->lat_intersect, d->lat_compare + 8,
+					 d->lat_stack, d->lat_decode, d->lat_leaf,
+					 d->lat_cache_hit, d->lat_ram };
+		uint32_t w = WHEEL_MIN, m = 0;
+
+		for (i = 0; i < sizeof(lat) / sizeof(lat[0]); ++i)
+			if (lat[i] > m)
+				m = lat[i];
+		while (w < m + 2)
+			w <<= 1;
+		t->wmask = w - 1;
+		t->wheel = zalloc(w, sizeof(*t->wheel));
+		if (!t->wheel) {
+			free(t);
+			return NULL;
+		}
+	}
 	t->nleaf = fpg_design_kdleaves(d);
 	t->nfet = fpg_design_fetchers(d);
 	t->f = zalloc(t->nfet, sizeof(*t->f));
@@ -381,7 +406,7 @@ void fpg_timing_reset(struct fpg_timing *t)
 static void at(struct fpg_timing *t, uint64_t when, enum dest dest,
 	       uint32_t arg, uint8_t a, uint32_t tok)
 {
-	struct bucket *b = &t->wheel[when % WHEEL];
+	struct bucket *b = &t->wheel[when & t->wmask];
 	struct event *e;
 
 	if (b->n == b->cap) {
@@ -594,6 +619,8 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 		w->hit = 1;
 		w->uslot = -1;
 		w->ready = now + t->d.lat_cache_hit;
+		if (w->ready < f->next_ready)
+			f->next_ready = w->ready;
 		at(t, w->ready, D_FETCH_WAKE, fi, 0, 0);
 	} else {
 		for (i = 0; i < f->ucap; ++i)
@@ -657,6 +684,9 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 	uint32_t i = 0, sent = 0, limit = f->inorder ? 1 : 2;
 	int more = 0;
 
+	if (f->next_ready > now)
+		return f->next_ready <= now + 1;
+
 	while (i < f->wn && sent < limit) {
 		struct wentry *w = &f->w[i];
 
@@ -680,9 +710,13 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 		f->wn--;
 		sent++;
 	}
-	for (i = 0; i < f->wn; ++i)
+	f->next_ready = NEVER;
+	for (i = 0; i < f->wn; ++i) {
+		if (f->w[i].ready < f->next_ready)
+			f->next_ready = f->w[i].ready;
 		if (f->w[i].ready <= now + 1)
 			more = 1;
+	}
 	return more;
 }
 
@@ -701,6 +735,7 @@ static void fetcher_response(struct fpg_timing *t, struct fetcher *f,
 		if (f->w[i].uslot == (int32_t)us) {
 			f->w[i].uslot = -1;
 			f->w[i].ready = now;
+			f->next_ready = now;
 		}
 	u->used = 0;
 	f->un--;
@@ -726,7 +761,8 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 		if (!f->req.n)
 			continue;
 		at(t, now + t->d.lat_ram, D_FETCH_RESP, fi, 0, q_pop(&f->req));
-		t->ram_rr = (t->ram_rr + 1) % t->d.ram_ports;
+		if (++t->ram_rr == t->d.ram_ports)
+			t->ram_rr = 0;
 		t->ram_requests++;
 		sent++;
 		tried = 0;
@@ -995,8 +1031,8 @@ static uint64_t next_event_time(const struct fpg_timing *t, uint64_t now)
 
 	if (!t->events)
 		return NEVER;
-	for (dt = 1; dt < WHEEL; ++dt)
-		if (t->wheel[(now + dt) % WHEEL].n)
+	for (dt = 1; dt <= t->wmask; ++dt)
+		if (t->wheel[(now + dt) & t->wmask].n)
 			return now + dt;
 	return NEVER;
 }
@@ -1039,7 +1075,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		next_feed = t->d.in_cycles_per_ray;
 
 	while (done_count < n && !t->oom) {
-		struct bucket *b = &t->wheel[now % WHEEL];
+		struct bucket *b = &t->wheel[now & t->wmask];
 		int busy = 0;
 		uint32_t e;
 
