@@ -53,6 +53,16 @@ target_include_directories(fpgray-explore PRIVATE explore)
 target_link_libraries(fpgray-explore PRIVATE fpgray_examples_common)
 set_target_properties(fpgray-explore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tools)
 install(TARGETS fpgray-explore RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(FPGRAY_BUILD_TESTS)
+  # a dump of the teapot, two designs x two batch sizes: the CSV has the
+  # issue's columns and a row per point, the plots exist; bad input fails
+  set(_ex ${CMAKE_CURRENT_BINARY_DIR}/test-out/explore)
+  add_test(NAME explore_writes_csv_and_plots
+    COMMAND sh -c "rm -rf ${_ex} && mkdir -p ${_ex}/.. && $<TARGET_FILE:fpgray-dump> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj --size 32x32 --out ${_ex} >/dev/null && $<TARGET_FILE:fpgray-explore> --mesh ${_ex}/mesh.bin --rays ${_ex}/secondary.rays --designs '1I;custom,traversal=2,cache=64' --sweep 1,64 --batches 3 --csv ${_ex}/x.csv --plot ${_ex}/x.png --ray 5 > ${_ex}/out.txt && head -1 ${_ex}/x.csv | grep -q '^design,rays_per_batch,krays_per_s_kdintersect,krays_per_s_with_pcie,hit_rate_pct,avg_latency_cycles' && test $(wc -l < ${_ex}/x.csv) -eq 5 && test -s ${_ex}/x.png && test -s ${_ex}/x-pcie.png && test -s ${_ex}/x-hit.png && grep -q 'rays/s on one core' ${_ex}/out.txt && grep -Eq '^1I +[0-9]+ +[0-9]+ ' ${_ex}/out.txt")
+  add_test(NAME explore_rejects_bad_input
+    COMMAND sh -c "! $<TARGET_FILE:fpgray-explore> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj --rays /nonexistent.rays 2>/dev/null && ! $<TARGET_FILE:fpgray-explore> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj 2>/dev/null && ! $<TARGET_FILE:fpgray-explore> --mesh /nonexistent.pbrt --rays x 2>/dev/null && ! $<TARGET_FILE:fpgray-explore> --mesh x --rays y --sweep 0 2>/dev/null")
+  set_tests_properties(explore_writes_csv_and_plots explore_rejects_bad_input PROPERTIES LABELS examples)
+endif()
 
 pkg_check_modules(LIBPCI REQUIRED IMPORTED_TARGET libpci)
 add_executable(fpgray-dump dump/dump_main.cpp)

@@ -30,7 +30,8 @@ const char kUsage[] =
     "Time and verify the card on a dump (shared/scenes/DUMP-FORMAT.md).\n\n"
     "  --mesh FILE       the dump's mesh.bin, or an OBJ/PLY/OFF file\n"
     "  --rays FILE       a .rays file with reference results\n"
-    "  --device NAME     emu (default), /dev/fpgray0, ...\n"
+    "  --device NAME     emu (default), /dev/fpgray0, ...; a timed card\n"
+    "                    (emu:design=2Is) adds its card-time krays/s\n"
     "  --sweep LIST      batch sizes, comma-separated (default 1,2,4,...,65536)\n"
     "  --batches N       batches per size, each starting at the previous batch's\n"
     "                    second ray, as in the thesis (default 10000)\n"
@@ -152,21 +153,29 @@ int main(int argc, char **argv)
         Verdict total;
         std::vector<Row> rows;
         std::vector<fpgray::Hit> hits(bmax);
-        std::printf("%10s %9s %14s %14s %8s\n", "batch", "batches", "fpgray krays/s",
-                    "Embree krays/s", "ratio");
+        // a timed card (--device emu:design=2Is) also says how long each
+        // transfer took on the card's own clock (docs/timing.md)
+        const bool timed = dev.stats().timed;
+        std::vector<double> card_kps;
+        std::printf("%10s %9s %14s %14s %8s%s\n", "batch", "batches", "fpgray krays/s",
+                    "Embree krays/s", "ratio", timed ? "   card krays/s" : "");
         for (size_t b : sweep) {
             uint64_t nb = nbatches;
             if (budget && nb * b > budget)
                 nb = std::max<uint64_t>(1, budget / b);
             double best = 0;
+            uint64_t card_cycles = 0;
             for (uint64_t run = 0; run < runs; ++run) {
                 double spent = 0;
                 Verdict v;
+                card_cycles = 0;
                 for (uint64_t k = 0; k < nb; ++k) {
                     const size_t start = size_t(k % n);  // the previous batch's second ray
                     const auto t0 = Clock::now();
                     dev.intersect(scene, &rays[start], hits.data(), b);
                     spent += std::chrono::duration<double>(Clock::now() - t0).count();
+                    if (timed)
+                        card_cycles += dev.read_register(FPG_REG_TM_LAST_CYCLES);
                     for (size_t i = 0; i < b; ++i)
                         verify(mesh, rf.records[(start + i) % n], hits[i], (start + i) % n, v);
                 }
@@ -174,8 +183,13 @@ int main(int argc, char **argv)
                 total.merge(v);
             }
             rows.push_back(Row{b, size_t(nb), best, embree_kps});
-            std::printf("%10zu %9llu %14.1f %14.1f %7.3fx\n", b, (unsigned long long)nb, best,
+            // 100 MHz card clock: rays / cycles * 1e5 = krays/s
+            card_kps.push_back(card_cycles ? double(nb * b) / double(card_cycles) * 1e5 : 0);
+            std::printf("%10zu %9llu %14.1f %14.1f %7.3fx", b, (unsigned long long)nb, best,
                         embree_kps, best / embree_kps);
+            if (timed)
+                std::printf(" %16.1f", card_kps.back());
+            std::printf("\n");
             std::fflush(stdout);
             (void)quiet;
         }
@@ -183,9 +197,15 @@ int main(int argc, char **argv)
         std::ofstream out(csv);
         if (!out)
             die(csv + ": cannot create");
-        out << "batch_size,batches,fpgray_krays_per_s,embree_rtcIntersect1_krays_per_s\n";
-        for (const auto &r : rows)
-            out << r.batch << ',' << r.batches << ',' << r.fpgray_kps << ',' << r.embree_kps << '\n';
+        out << "batch_size,batches,fpgray_krays_per_s,embree_rtcIntersect1_krays_per_s"
+            << (timed ? ",card_krays_per_s" : "") << '\n';
+        for (size_t k = 0; k < rows.size(); ++k) {
+            const auto &r = rows[k];
+            out << r.batch << ',' << r.batches << ',' << r.fpgray_kps << ',' << r.embree_kps;
+            if (timed)
+                out << ',' << card_kps[k];
+            out << '\n';
+        }
         Series a{"FPGRAY " + dev.info().name, {}, {}, {200, 40, 30}};
         Series e{"EMBREE RTCINTERSECT1", {}, {}, {30, 90, 200}};
         for (const auto &r : rows) {
