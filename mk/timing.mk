@@ -1,0 +1,41 @@
+# The card's clock (docs/timing.md): the cycle model's speed in make bench,
+# and the validation against the thesis' tables on its pbrt-v3 scenes.
+# The model's tests are in test_core (ctest, make test's test-host and
+# test-asan stages); nothing here is a make test stage.
+TIMING_OUT   := $(BUILD)/timing
+EXPLORE      := $(RELEASE)/examples/tools/fpgray-explore
+DUMP         := $(RELEASE)/examples/tools/fpgray-dump
+PBRT_SCENES  := $(CURDIR)/../shared/scenes/pbrt-v3
+
+.PHONY: bench-timing validate-timing
+
+# make bench runs this too: the model alone (fpgray-timing-bench) and the
+# whole timed card on sponza's bounce rays
+bench: bench-timing
+bench-timing: build
+	$(RELEASE)/tests/bench/fpgray-timing-bench
+	mkdir -p $(TIMING_OUT)
+	$(DUMP) --mesh $(SCENES_DIR)/sponza-dabrovic.obj --inside --size 128x128 \
+	  --out $(TIMING_OUT)/sponza > /dev/null
+	$(EXPLORE) --mesh $(TIMING_OUT)/sponza/mesh.bin --rays $(TIMING_OUT)/sponza/secondary.rays \
+	  --designs 1I,2Is,4I,8I,8I2 --sweep 64,1024,4096 --batches 20 --stride 0 \
+	  --csv $(TIMING_OUT)/sponza.csv --plot $(TIMING_OUT)/sponza.png
+
+# docs/timing.md's validation: bathroom and coffee-splash, camera rays at
+# the thesis' resolutions and one bounce each (until pbrt-v3's own dumps
+# exist), the designs of the thesis' tables, its batch protocol (5.2)
+VALIDATE_DESIGNS := 1I,1Is,1ILs,1IXLs,1ILSLs,1IXLSLs,2Is,3I
+validate-timing: build
+	mkdir -p $(TIMING_OUT)/bathroom $(TIMING_OUT)/coffee
+	$(EXPLORE) --mesh $(PBRT_SCENES)/bathroom/bathroom.pbrt --save-mesh $(TIMING_OUT)/bathroom/scene.bin
+	$(EXPLORE) --mesh $(PBRT_SCENES)/coffee-splash/splash.pbrt --save-mesh $(TIMING_OUT)/coffee/scene.bin
+	$(DUMP) --mesh $(TIMING_OUT)/bathroom/scene.bin --camera 0,23,30,10.2,5,0,50 --size 120x76 \
+	  --out $(TIMING_OUT)/bathroom > /dev/null
+	$(DUMP) --mesh $(TIMING_OUT)/coffee/scene.bin \
+	  --camera " -4.082462,-26.445557,7.488438,-3.408813,-21.135092,5.562232,39.146" \
+	  --size 100x80 --out $(TIMING_OUT)/coffee > /dev/null
+	for s in bathroom coffee; do for k in primary secondary; do \
+	  $(EXPLORE) --mesh $(TIMING_OUT)/$$s/mesh.bin --rays $(TIMING_OUT)/$$s/$$k.rays \
+	    --designs $(VALIDATE_DESIGNS) --sweep 1,8,64,128,256,512,1024 --batches 100 \
+	    --csv $(TIMING_OUT)/$$s-$$k.csv --plot $(TIMING_OUT)/$$s-$$k.png || exit 1; \
+	done; done
