@@ -50,14 +50,20 @@ mkdir -p "$misc/fpgray_core"
 for f in "$root"/emulator/core/*.[ch]; do ln -sfn "$f" "$misc/fpgray_core/"; done
 ln -sfn "$root/include/fpgray" "$misc/fpgray_core/fpgray"
 ln -sfn "$root/emulator/qemu/fpgray-test.c" "$tree/tests/qtest/fpgray-test.c"
+# every C file of the card model: the list follows emulator/core, and a
+# tree extracted before a file was added gets its block rewritten
+core_files=$(cd "$root/emulator/core" && ls *.c | sed "s|.*|'fpgray_core/&'|" | paste -sd, -)
+if grep -q CONFIG_FPGRAY "$misc/meson.build" &&
+   ! grep -qF "files($core_files)" "$misc/meson.build"; then
+  sed -i '/^# FPGRay: the card model/,/declare_dependency(link_with: fpgray_core)\])/d' \
+    "$misc/meson.build"
+fi
 if ! grep -q CONFIG_FPGRAY "$misc/meson.build"; then
-  cat >> "$misc/meson.build" <<'EOF'
-
+  cat >> "$misc/meson.build" <<EOF
 # FPGRay: the card model (no FMA contraction: kdintersect keeps pbrt's
 # bits) and its PCI device
 fpgray_core = static_library('fpgray_core',
-  files('fpgray_core/card.c', 'fpgray_core/functions.c', 'fpgray_core/geometry.c',
-        'fpgray_core/kdintersect.c', 'fpgray_core/workers.c'),
+  files($core_files),
   c_args: ['-ffp-contract=off', '-fno-fast-math'],
   dependencies: [threads], pic: true)
 softmmu_ss.add(when: 'CONFIG_FPGRAY',
