@@ -555,16 +555,21 @@ static void leaf_out(struct fpg_timing *t, uint32_t tok, uint32_t leaf,
 		at(t, now + 1, D_PRIMS_IN, leaf, 0, tok);
 		return;
 	}
-	/* path three: prepare pif copies the ray once per index page */
-	for (p = k->op + 1; p < r->after_leaf; ++p) {
-		uint32_t c;
+	/* path three: prepare pif copies the ray once per index page (the
+	 * token array may move under tok_new: no pointer into it is kept) */
+	{
+		const uint32_t ray = k->ray, first = k->op + 1;
 
-		if (r->ops[p].kind != FPG_KDOP_IDX)
-			continue;
-		c = tok_new(t, k->ray, p);
-		if (t->oom)
-			return;
-		at(t, now + 1, D_FETCH_IN, t->f_pif + leaf, 0, c);
+		for (p = first; p < r->after_leaf; ++p) {
+			uint32_t c;
+
+			if (r->ops[p].kind != FPG_KDOP_IDX)
+				continue;
+			c = tok_new(t, ray, p);
+			if (t->oom)
+				return;
+			at(t, now + 1, D_FETCH_IN, t->f_pif + leaf, 0, c);
+		}
 	}
 	tok_free(t, tok);
 }
@@ -807,7 +812,7 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 
 	for (slot = 0; slot < t->d.num_intersecttri; ++slot) {
 		int multi = 0;
-		uint32_t j, tok;
+		uint32_t j = 0, tok;
 		struct queue *q;
 
 		if (t->arb_lock >= 0) {
@@ -924,14 +929,16 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 			push(t, &t->single[e->arg], e->tok);
 			break;
 		}
-		/* a page of indices: one copy per primitive of this node */
+		/* a page of indices: one copy per primitive of this node (no
+		 * pointer into the token array is kept across tok_new) */
 		r = &t->rs[k->ray];
 		{
+			const uint32_t ray = k->ray;
 			uint32_t p;
 
 			for (p = k->op + 1; p < r->nops &&
 			     r->ops[p].kind == FPG_KDOP_TRI; ++p) {
-				uint32_t c = tok_new(t, k->ray, p);
+				uint32_t c = tok_new(t, ray, p);
 
 				if (t->oom)
 					return;
