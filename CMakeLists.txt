@@ -16,6 +16,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(FPGRAY_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(FPGRAY_TSAN "Build with ThreadSanitizer" OFF)
 option(FPGRAY_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FPGRAY_BUILD_EXAMPLES "Build the examples" ON)
 set(FPGRAY_SCENES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/scenes"
@@ -26,6 +27,10 @@ if(FPGRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(FPGRAY_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 include(GNUInstallDirs)

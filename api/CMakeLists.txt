@@ -10,18 +10,30 @@ set(FPGRAY_API_SOURCES
   src/kdtree_builder.cpp
   src/backend_emu.cpp
   src/backend_kernel.cpp
+  src/line_allocator.cpp
+  src/card.cpp
+  src/job.cpp
   src/device.cpp
   src/thesis_api.cpp)
+
+# the version's one place is project(VERSION) in the top CMakeLists.txt
+configure_file(include/fpgray/version.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/fpgray/version.hpp @ONLY)
 
 add_library(fpgray_api_obj OBJECT ${FPGRAY_API_SOURCES})
 target_include_directories(fpgray_api_obj PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${PROJECT_SOURCE_DIR}/emulator/core)
 # the builder's float arithmetic must be pbrt's, bit for bit
 target_compile_options(fpgray_api_obj PRIVATE -ffp-contract=off -fno-fast-math)
 target_link_libraries(fpgray_api_obj PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP)
-set_target_properties(fpgray_api_obj PROPERTIES CXX_VISIBILITY_PRESET default)
+# export only the API (FPGRAY_API): the backends and the card model are
+# hidden, so they are no part of the ABI
+set_target_properties(fpgray_api_obj PROPERTIES CXX_VISIBILITY_PRESET hidden
+                      VISIBILITY_INLINES_HIDDEN ON)
+set_target_properties(fpgray_core_obj PROPERTIES C_VISIBILITY_PRESET hidden)
 
 foreach(kind SHARED STATIC)
   if(kind STREQUAL SHARED)
@@ -33,6 +45,7 @@ foreach(kind SHARED STATIC)
     $<TARGET_OBJECTS:fpgray_api_obj> $<TARGET_OBJECTS:fpgray_core_obj>)
   target_include_directories(${tgt} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${tgt} PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP
@@ -45,6 +58,7 @@ set_target_properties(fpgray PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 1)
 add_library(fpgray_mesh STATIC src/mesh_io.cpp src/error.cpp)
 target_include_directories(fpgray_mesh PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(fpgray_mesh PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP)
 
@@ -54,7 +68,8 @@ install(TARGETS fpgray fpgray_static EXPORT FPGRayTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/fpgray/FPGRay.h include/fpgray/fpgray.hpp include/fpgray/error.hpp
-              include/fpgray/mesh.hpp include/fpgray/scene.hpp
+              include/fpgray/mesh.hpp include/fpgray/scene.hpp include/fpgray/api.hpp
+              ${CMAKE_CURRENT_BINARY_DIR}/include/fpgray/version.hpp
               ${PROJECT_SOURCE_DIR}/include/fpgray/hw.h
               ${PROJECT_SOURCE_DIR}/include/fpgray/ioctl.h
               ${PROJECT_SOURCE_DIR}/include/fpgray/schedule.h

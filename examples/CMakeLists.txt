@@ -40,7 +40,8 @@ endforeach()
 if(FPGRAY_BUILD_TESTS)
   # the two rays aimed at the bunny hit, the one past it and the one away miss
   add_test(NAME hello_thesis_prints_hits COMMAND hello_thesis)
-  set_tests_properties(hello_thesis_prints_hits PROPERTIES LABELS examples
+  # FPGRay() does not fall back to the in-process card: ask for it
+  set_tests_properties(hello_thesis_prints_hits PROPERTIES LABELS examples ENVIRONMENT FPGRAY_DEVICE=emu
     PASS_REGULAR_EXPRESSION "0x19E5E7.*first_rays_rtmix_is_0\\.[0-9]+.*ray 100: hit triangle [0-9]+.*ray 101: hit triangle [0-9]+.*ray 102: miss.*ray 103: miss")
   add_test(NAME hello_modern_prints_hits COMMAND hello_modern)
   set_tests_properties(hello_modern_prints_hits PROPERTIES LABELS examples

@@ -20,7 +20,9 @@ public:
     // DeviceError with the card's new error bits, Timeout, System.
     virtual void transfer(const Transfer &t) = 0;
     virtual uint32_t read_register(uint32_t word) = 0;
-    virtual void reset() = 0;
+    // Returns the resetter's answer (FPG_RESET_ACK), or 0 where the driver
+    // checks it and does not pass it on.
+    virtual uint32_t reset() = 0;
     virtual DeviceInfo info() = 0;
 };
 

@@ -47,7 +47,18 @@ uint64_t now_ns()
                         .count());
 }
 
-fpg_card_config parse_spec(const std::string &spec)
+// Faults the in-process card can be told to have, so that the library's
+// recovery is testable without a card (docs/api.md, "Fault injection").
+struct EmuFaults {
+    // stop taking input in the first transfer with more input blocks than
+    // this, after that many (command block and padding included), until
+    // the host gives up on the transfer; then work again (0: never)
+    uint64_t stall_after = 0;
+    uint64_t reset_at = 0;  // reset the card before this transfer (1-based; 0: never), as
+                            // the driver does after a timeout or a signal
+};
+
+fpg_card_config parse_spec(const std::string &spec, EmuFaults *faults)
 {
     fpg_card_config cfg;
     fpg_card_config_default(&cfg);
@@ -76,9 +87,15 @@ fpg_card_config parse_spec(const std::string &spec)
             cfg.ram_lines = uint64_t(v) * 1024 * 1024 / 16;
         else if (key == "outbuf")
             cfg.outbuf_blocks = uint32_t(v);
+        else if (key == "fault_stall_after")
+            faults->stall_after = v;
+        else if (key == "fault_reset_at")
+            faults->reset_at = v;
         else
-            throw Error(ErrorCode::NoDevice, "unknown emu option '" + key +
-                                                 "' (threads, functions, ram_mib, outbuf)");
+            throw Error(ErrorCode::NoDevice,
+                        "unknown emu option '" + key +
+                            "' (threads, functions, ram_mib, outbuf, fault_stall_after, "
+                            "fault_reset_at)");
     }
     return cfg;
 }
@@ -87,7 +104,7 @@ class EmuBackend : public Backend {
 public:
     explicit EmuBackend(const std::string &spec) : spec_(spec)
     {
-        fpg_card_config cfg = parse_spec(spec);
+        fpg_card_config cfg = parse_spec(spec, &faults_);
         card_ = fpg_card_new(&cfg, now_ns());
         if (!card_)
             throw Error(ErrorCode::NoDevice, "emu: the card configuration is out of range or "
@@ -111,43 +128,54 @@ public:
         auto *dst = static_cast<fpg_block *>(t.dst);
         const uint32_t err_before = reg(FPG_REG_ERROR);
 
+        inject_reset_fault();
+        sent_ = 0;
         fpg_block cmd{};
         cmd.w[0] = t.command;
         cmd.w[1] = t.arg;
         fpg_sched_iter it{};
         fpg_period rd{}, wr{};
-        while (fpg_sched_next(&s, &it, &rd, &wr)) {
-            // one lock per period: register reads from other threads get in
-            std::lock_guard<std::mutex> lock(card_lock_);
-            fpg_card_tick(card_, now_ns());
-            if (rd.active)
-                send_period(rd, cmd, src);
-            if (wr.active)
-                receive_period(wr, dst);
+        try {
+            while (fpg_sched_next(&s, &it, &rd, &wr)) {
+                // one lock per period: register reads from other threads get in
+                std::lock_guard<std::mutex> lock(card_lock_);
+                fpg_card_tick(card_, now_ns());
+                if (rd.active)
+                    send_period(rd, cmd, src);
+                if (wr.active)
+                    receive_period(wr, dst);
+            }
+        } catch (...) {
+            recover();
+            throw;
         }
-        std::lock_guard<std::mutex> lock(card_lock_);
+        std::unique_lock<std::mutex> lock(card_lock_);
         const uint32_t err = fpg_card_read_register(card_, FPG_REG_ERROR);
         const uint32_t fresh = err & ~err_before & kFatalCardErrors;
         const uint32_t stale = fpg_card_read_register(card_, FPG_REG_FINISHED);
-        if (fresh) {
+        const bool busy = fpg_card_read_register(card_, FPG_REG_STATUS) &
+                          (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING);
+        if (fresh)
             fpg_card_mmio_write(card_, FPG_REG_OFFSET(FPG_REG_ERROR), fresh);
+        if (fresh || stale || busy) {
+            lock.unlock();
+            recover();
+        }
+        if (fresh)
             throw Error(ErrorCode::DeviceError,
                         "transfer failed: " + describe_card_errors(fresh), 0, fresh);
-        }
-        if (stale) {
-            // the write pattern was too small for what the operation answers:
-            // drain, so the next transfer is not shifted, and say so
-            std::vector<fpg_block> junk(stale);
-            fpg_card_read(card_, junk.data(), junk.size());
+        if (busy)  // the units did not match what the command counts
+            throw Error(ErrorCode::InvalidArgument,
+                        "transfer left the card in the middle of its command (reset)");
+        if (stale)  // drained by recover(), so the next transfer is not shifted
             throw Error(ErrorCode::InvalidArgument,
                         "transfer left " + std::to_string(stale) +
                             " result blocks unread: write pattern too small for the operation");
-        }
     }
 
     uint32_t read_register(uint32_t word) override { return reg(word); }
 
-    void reset() override
+    uint32_t reset() override
     {
         std::lock_guard<std::mutex> lock(card_lock_);
         fpg_card_mmio_write(card_, FPG_RST_RESET, FPG_RESET_KEY);
@@ -156,6 +184,7 @@ public:
             throw Error(ErrorCode::DeviceError, "reset not acknowledged (read 0x" +
                                                     to_hex(ack) + ")");
         // the model is ready at once: no 500 ms settle time as on hardware
+        return ack;
     }
 
     DeviceInfo info() override
@@ -185,9 +214,57 @@ private:
         return fpg_card_read_register(card_, word);
     }
 
+    // After a failed transfer the card may be in the middle of a command
+    // (units still owed) or hold results nobody will read: the next
+    // transfer would be shifted. Drain what is finished if the card is
+    // idle, else reset it as the driver does (the library notices the reset
+    // and declares the scenes lost).
+    void recover()
+    {
+        std::lock_guard<std::mutex> lock(card_lock_);
+        const uint32_t st = fpg_card_read_register(card_, FPG_REG_STATUS);
+        if (st & (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING | FPG_STATUS_STALLED)) {
+            fpg_card_mmio_write(card_, FPG_RST_RESET, FPG_RESET_KEY);
+            (void)fpg_card_mmio_read(card_, FPG_RST_RESET);
+            return;
+        }
+        drain_locked();
+    }
+
+    void drain_locked()
+    {
+        const uint32_t left = fpg_card_read_register(card_, FPG_REG_FINISHED);
+        if (left) {
+            std::vector<fpg_block> junk(left);
+            fpg_card_read(card_, junk.data(), junk.size());
+        }
+    }
+
+    void inject_reset_fault()
+    {
+        if (!faults_.reset_at || ++transfers_ != faults_.reset_at)
+            return;
+        std::lock_guard<std::mutex> lock(card_lock_);
+        fpg_card_mmio_write(card_, FPG_RST_RESET, FPG_RESET_KEY);
+        (void)fpg_card_mmio_read(card_, FPG_RST_RESET);  // the driver takes the acknowledge
+    }
+
     void write_all(const fpg_block *b, size_t n)
     {
-        if (fpg_card_write(card_, b, n) != n)
+        if (faults_.stall_after && !stalled_once_ && sent_ + n > faults_.stall_after) {
+            // take the blocks up to the fault, then hang as a stuck function does
+            const size_t before = size_t(faults_.stall_after - sent_);
+            sent_ += fpg_card_write(card_, b, before);
+            fpg_card_set_stalled(card_, 1);
+            stalled_once_ = true;
+            b += before;
+            n -= before;
+        }
+        const size_t took = fpg_card_write(card_, b, n);
+        sent_ += took;
+        if (took != n && stalled_once_ && took == 0)
+            fpg_card_set_stalled(card_, 0);  // the fault passes once the host gave up
+        if (took != n)
             throw Error(ErrorCode::Timeout, "the card does not take input (hung)");
     }
 
@@ -217,6 +294,10 @@ private:
     }
 
     std::string spec_;
+    EmuFaults faults_;
+    uint64_t transfers_ = 0;
+    uint64_t sent_ = 0;  // input blocks of the current transfer taken by the card
+    bool stalled_once_ = false;
     fpg_card *card_ = nullptr;
     std::mutex card_lock_;
     std::vector<fpg_block> zeros_, scratch_;

@@ -76,8 +76,11 @@ public:
         x.offset = t.offset;
         x.src = uint64_t(uintptr_t(src));
         x.dst = uint64_t(uintptr_t(dst));
+        x.timeout_ms = t.timeout_ms;
         if (::ioctl(fd_, FPGRAY_IOC_TRANSFER, &x) < 0) {
             const int e = errno;
+            if (e != EINVAL)
+                settle();
             const ErrorCode c = e == EINVAL      ? ErrorCode::InvalidArgument
                                 : e == ETIMEDOUT ? ErrorCode::Timeout
                                 : e == ENODEV    ? ErrorCode::NoDevice
@@ -91,6 +94,18 @@ public:
             std::memcpy(t.dst, out_copy.data(), out_bytes);
     }
 
+    // fpgray.ko resets the card after a timeout, a signal or a fault; if a
+    // failed transfer left it busy anyway, reset it here, so that the next
+    // transfer is not shifted (the library notices the reset).
+    void settle()
+    {
+        fpgray_reg r{};
+        r.word = FPG_REG_STATUS;
+        if (::ioctl(fd_, FPGRAY_IOC_READ_REG, &r) == 0 &&
+            (r.value & (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING)) && r.value != FPG_EMPTY_WORD)
+            (void)::ioctl(fd_, FPGRAY_IOC_RESET);
+    }
+
     uint32_t read_register(uint32_t word) override
     {
         fpgray_reg r{};
@@ -100,11 +115,12 @@ public:
         return r.value;
     }
 
-    void reset() override
+    uint32_t reset() override
     {
         if (::ioctl(fd_, FPGRAY_IOC_RESET) < 0)
             throw Error(errno == ETIMEDOUT ? ErrorCode::Timeout : ErrorCode::DeviceError,
                         path_ + ": reset", errno);
+        return 0;  // fpgray.ko checked the resetter's answer; it does not return it
     }
 
     DeviceInfo info() override

@@ -1,131 +1,57 @@
 // SPDX-License-Identifier: MIT
-// fpgray::Device: scenes in card RAM and slots, batched intersection over
-// the backend's transfer, an asynchronous queue.
+// fpgray::Device and fpgray::Scene: scenes in the card's slots and RAM,
+// batched intersection over the card's transfer, asynchronous jobs.
 #include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <deque>
-#include <map>
 #include <mutex>
-#include <thread>
 
-#include "backend.hpp"
-#include "fpgray/fpgray.hpp"
+#include "device_state.hpp"
 
 namespace fpgray {
 
-namespace {
-
-// First-fit allocator of card RAM lines; line 0 is the null pointer.
-class LineAllocator {
-public:
-    void init(uint64_t lines)
-    {
-        free_.clear();
-        if (lines > 1)
-            free_[1] = lines - 1;
-        total_ = lines;
-    }
-    bool alloc(uint64_t n, uint32_t *first)
-    {
-        for (auto it = free_.begin(); it != free_.end(); ++it) {
-            if (it->second < n)
-                continue;
-            const uint64_t at = it->first, len = it->second;
-            free_.erase(it);
-            if (len > n)
-                free_[at + n] = len - n;
-            *first = uint32_t(at);
-            return true;
-        }
-        return false;
-    }
-    void release(uint64_t at, uint64_t n)
-    {
-        auto next = free_.lower_bound(at);
-        if (next != free_.end() && at + n == next->first) {
-            n += next->second;
-            next = free_.erase(next);
-        }
-        if (next != free_.begin()) {
-            auto prev = std::prev(next);
-            if (prev->first + prev->second == at) {
-                prev->second += n;
-                return;
-            }
-        }
-        free_[at] = n;
-    }
-    uint64_t free_lines() const
-    {
-        uint64_t s = 0;
-        for (const auto &f : free_)
-            s += f.second;
-        return s;
-    }
-    uint64_t total() const { return total_; }
-
-private:
-    std::map<uint64_t, uint64_t> free_;
-    uint64_t total_ = 0;
-};
-
-bool file_exists(const std::string &p)
+Version version()
 {
-    struct stat st;
-    return ::stat(p.c_str(), &st) == 0;
+    return Version{FPGRAY_VERSION_MAJOR, FPGRAY_VERSION_MINOR, FPGRAY_VERSION_PATCH,
+                   FPGRAY_VERSION_STRING};
 }
 
-}  // namespace
+namespace detail {
 
-// What scenes need to outlive a Device object: the card and its bookkeeping.
-struct Core {
-    std::unique_ptr<Backend> backend;
-    std::mutex transfer_lock;  // one transfer at a time, in call order
-    std::mutex book_lock;      // slots, RAM, generation
-    LineAllocator ram;
-    bool slot_used[FPG_SCENE_SLOTS] = {};
-    uint64_t generation = 0;  // bumped by reset(): older scenes are gone
-    uint32_t functions = 0;
-    uint32_t outbuf_blocks = 0;
-};
-
-struct Scene::State {
-    std::shared_ptr<Core> core;
-    uint32_t slot = 0;
-    uint32_t first_line = 0;
-    size_t lines = 0;
-    uint64_t generation = 0;
-    BuildStats stats;
-    std::vector<fpg_vertex> vertices;  // for barycentrics when KdINTB is absent
-
-    ~State()
-    {
-        // unload the slot and give its RAM back; never throw from here
-        if (!core)
-            return;  // never got a slot
-        std::lock_guard<std::mutex> book(core->book_lock);
-        if (generation != core->generation)
-            return;  // a reset took them already
-        try {
-            fpg_chgscn unload{};
-            unload.slot = slot;
-            std::lock_guard<std::mutex> xfer(core->transfer_lock);
-            Transfer t;
-            t.command = FPG_CMD(FPG_OP_CHGSCN, 1);
-            t.read_pattern = FPG_CHGSCN_IN;
-            t.src = &unload;
-            core->backend->transfer(t);
-        } catch (...) {
-        }
-        core->slot_used[slot] = false;
-        core->ram.release(first_line, lines);
+SceneState::~SceneState()
+{
+    // unload the slot and give its RAM back; never throw from here
+    if (!card)
+        return;  // never got a slot
+    std::lock_guard<std::mutex> book(card->book_lock);
+    card->sync_table();
+    if (generation != card->table_generation)
+        return;  // lost in a reset: the table was cleared with it
+    try {
+        fpg_chgscn unload{};
+        unload.slot = slot;
+        Transfer t;
+        t.command = FPG_CMD(FPG_OP_CHGSCN, 1);
+        t.read_pattern = FPG_CHGSCN_IN;
+        t.src = &unload;
+        card->transfer(t, &generation);
+    } catch (...) {
     }
-};
+    card->sync_table();
+    if (generation != card->table_generation)
+        return;
+    card->slots[slot] = Card::Slot::Free;
+    card->ram.release(first_line, lines);
+}
+
+}  // namespace detail
+
+using detail::DeviceState;
+using detail::SceneState;
 
 uint32_t Scene::slot() const { return state_ ? state_->slot : 0; }
 const BuildStats &Scene::stats() const
@@ -133,62 +59,25 @@ const BuildStats &Scene::stats() const
     static const BuildStats none;
     return state_ ? state_->stats : none;
 }
-size_t Scene::triangle_count() const { return state_ ? state_->vertices.size() / 3 : 0; }
+size_t Scene::triangle_count() const { return state_ ? state_->triangles : 0; }
 uint32_t Scene::first_line() const { return state_ ? state_->first_line : 0; }
 size_t Scene::ram_lines() const { return state_ ? state_->lines : 0; }
 
-struct Device::Impl {
-    std::shared_ptr<Core> core;
-    std::string name;
-    size_t batch_limit = FPG_CMD_MAX_UNITS;
+namespace {
 
-    // the asynchronous queue: one worker, jobs in submission order
-    std::mutex q_lock;
-    std::condition_variable q_cv;
-    std::deque<std::packaged_task<void()>> queue;
-    std::thread worker;
-    bool stopping = false;
+constexpr size_t kDefaultBatch = 1u << 18;
 
-    ~Impl()
-    {
-        {
-            std::lock_guard<std::mutex> l(q_lock);
-            stopping = true;
-        }
-        q_cv.notify_all();
-        if (worker.joinable())
-            worker.join();
-    }
+bool file_exists(const std::string &p)
+{
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
 
-    std::future<void> enqueue(std::function<void()> fn)
-    {
-        std::packaged_task<void()> task(std::move(fn));
-        auto fut = task.get_future();
-        {
-            std::lock_guard<std::mutex> l(q_lock);
-            queue.push_back(std::move(task));
-            if (!worker.joinable())
-                worker = std::thread([this] { run_queue(); });
-        }
-        q_cv.notify_one();
-        return fut;
-    }
+// Time a transfer of units may take on a healthy card: the driver's default
+// plus 10 us per unit (the thesis' card does about 1 us per ray).
+uint32_t transfer_timeout_ms(size_t units) { return uint32_t(10000 + units / 100); }
 
-    void run_queue()
-    {
-        std::unique_lock<std::mutex> l(q_lock);
-        for (;;) {
-            q_cv.wait(l, [this] { return stopping || !queue.empty(); });
-            if (queue.empty())
-                return;  // stopping, and every job has run
-            auto task = std::move(queue.front());
-            queue.pop_front();
-            l.unlock();
-            task();
-            l.lock();
-        }
-    }
-};
+}  // namespace
 
 std::string Device::default_name()
 {
@@ -200,74 +89,78 @@ std::string Device::default_name()
     return "emu";
 }
 
-Device::Device(const std::string &name) : impl_(std::make_unique<Impl>())
+Device::Device(const std::string &name) : impl_(std::make_unique<DeviceState>())
 {
-    impl_->name = name.empty() ? default_name() : name;
-    auto core = std::make_shared<Core>();
-    if (impl_->name == "emu" || impl_->name.rfind("emu:", 0) == 0)
-        core->backend = make_emu_backend(impl_->name);
-    else if (impl_->name.find('/') != std::string::npos)
-        core->backend = make_kernel_backend(impl_->name);
-    else
-        throw Error(ErrorCode::NoDevice, "unknown device '" + impl_->name +
-                                             "': use \"emu\" or a path such as /dev/fpgray0");
-    const DeviceInfo in = core->backend->info();
-    core->functions = in.functions;
-    core->outbuf_blocks = in.outbuf_blocks;
-    core->ram.init(in.ram_lines);
-    impl_->core = std::move(core);
+    const bool by_default = name.empty();
+    impl_->name = by_default ? default_name() : name;
+    impl_->card = open_card(impl_->name);
+    impl_->batch_limit = std::min<size_t>(kDefaultBatch, impl_->card->max_rays[1]);
+    if (by_default && impl_->name == "emu") {
+        impl_->note = "no card: FPGRAY_DEVICE is unset and /dev/fpgray0 does not exist, so "
+                      "this is the in-process card model";
+        static std::once_flag said;
+        std::call_once(said, [&] { std::fprintf(stderr, "fpgray: %s\n", impl_->note.c_str()); });
+    }
 }
 
 Device::~Device() = default;
 Device::Device(Device &&) noexcept = default;
 Device &Device::operator=(Device &&) noexcept = default;
 
-DeviceInfo Device::info() const { return impl_->core->backend->info(); }
+DeviceState &Device::self() const
+{
+    if (!impl_)
+        throw Error(ErrorCode::InvalidArgument, "this Device was moved from");
+    return *impl_;
+}
+
+DeviceInfo Device::info() const
+{
+    DeviceState &d = self();
+    DeviceInfo i = d.card->backend->info();
+    i.note = d.note;
+    return i;
+}
 
 uint32_t Device::read_register(uint32_t word) const
 {
-    return impl_->core->backend->read_register(word);
+    return self().card->backend->read_register(word);
 }
 
-void Device::reset()
-{
-    Core &c = *impl_->core;
-    std::lock_guard<std::mutex> book(c.book_lock);
-    std::lock_guard<std::mutex> xfer(c.transfer_lock);
-    c.backend->reset();
-    c.generation++;
-    std::fill(std::begin(c.slot_used), std::end(c.slot_used), false);
-    c.ram.init(c.ram.total());
-}
+void Device::reset() { self().card->reset(); }
 
 void Device::set_batch_limit(size_t rays)
 {
+    DeviceState &d = self();
     if (rays < 1 || rays > FPG_CMD_MAX_UNITS)
         throw Error(ErrorCode::InvalidArgument, "batch limit must be 1 .. 16,777,215 rays");
-    impl_->batch_limit = rays;
+    d.batch_limit = std::min<size_t>(rays, d.card->max_rays[1]);
 }
 
-void Device::transfer(const Transfer &t)
-{
-    std::lock_guard<std::mutex> xfer(impl_->core->transfer_lock);
-    impl_->core->backend->transfer(t);
-}
+size_t Device::batch_limit() const { return self().batch_limit; }
+
+void Device::transfer(const Transfer &t) { self().card->transfer(t); }
 
 Scene Device::upload(const Mesh &mesh, const BuildOptions &opt)
 {
+    self();
     return upload(compile_scene(mesh, opt));
 }
 
-Scene Device::upload(const CompiledScene &cs)
+namespace {
+
+std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
+                                        const CompiledScene &cs)
 {
-    Core &c = *impl_->core;
-    auto st = std::make_shared<Scene::State>();
+    Card &c = *card;
+    auto st = std::make_shared<SceneState>();
     const size_t lines = cs.ram_lines();
     {
         std::lock_guard<std::mutex> book(c.book_lock);
+        c.sync_table();
         uint32_t slot = FPG_SCENE_SLOTS;
         for (uint32_t i = 0; i < FPG_SCENE_SLOTS; ++i)
-            if (!c.slot_used[i]) {
+            if (c.slots[i] == Card::Slot::Free) {
                 slot = i;
                 break;
             }
@@ -281,15 +174,17 @@ Scene Device::upload(const CompiledScene &cs)
                             std::to_string(lines * 16 / (1024 * 1024)) + " MiB); the card has " +
                             std::to_string(c.ram.free_lines()) + " free of " +
                             std::to_string(c.ram.total()));
-        c.slot_used[slot] = true;
-        st->core = impl_->core;
+        c.slots[slot] = Card::Slot::Scene;
+        st->card = card;
         st->slot = slot;
         st->first_line = first;
         st->lines = lines;
-        st->generation = c.generation;
+        st->generation = c.table_generation;
     }
     st->stats = cs.stats();
-    st->vertices = cs.vertices();
+    st->triangles = cs.triangle_count();
+    if (!(c.functions & FPG_FN_KDINT_BARY))
+        st->vertices = cs.vertices();
 
     fpg_chgscn scn;
     std::vector<fpg_block> image = cs.image(st->first_line, &scn);
@@ -307,35 +202,55 @@ Scene Device::upload(const CompiledScene &cs)
         t.read_pattern = FPG_LOAD_IN;
         t.write_pattern = FPG_LOAD_OUT;
         t.src = piece.data();
-        transfer(t);
+        t.timeout_ms = transfer_timeout_ms(n);
+        c.transfer(t, &st->generation);
     }
     Transfer t;
     t.command = FPG_CMD(FPG_OP_CHGSCN, 1);
     t.read_pattern = FPG_CHGSCN_IN;
     t.src = &scn;
-    transfer(t);
+    c.transfer(t, &st->generation);
+    return st;
+}
+
+}  // namespace
+
+Scene Device::upload(const CompiledScene &cs)
+{
+    DeviceState &d = self();
+    if (cs.triangle_count() == 0 || cs.nodes().empty())
+        throw Error(ErrorCode::BadScene,
+                    "the compiled scene is empty (make one with compile_scene())");
     Scene s;
-    s.state_ = std::move(st);
-    return s;
+    for (int attempt = 0;; ++attempt) {
+        try {
+            s.state_ = upload_once(d.card, cs);
+            return s;
+        } catch (const Error &e) {
+            // a reset during the upload (by the driver, another user): once more
+            if (e.code() != ErrorCode::SceneLost || attempt > 0)
+                throw;
+        }
+    }
 }
 
 namespace {
 
-void check_scene(const Scene::State *st, const Core *core)
+void check_scene(const SceneState *st, const Card *card)
 {
     if (!st)
         throw Error(ErrorCode::InvalidArgument, "the scene is empty (not uploaded)");
-    if (st->core.get() != core)
-        throw Error(ErrorCode::InvalidArgument, "the scene belongs to another device");
-    if (st->generation != core->generation)
-        throw Error(ErrorCode::InvalidArgument, "the scene was lost by a reset of the card");
+    if (st->card.get() != card)
+        throw Error(ErrorCode::InvalidArgument, "the scene belongs to another card");
+    if (st->generation != card->generation.load())
+        throw_scene_lost("the scene was lost by a reset of the card");
 }
 
 // The checks every batch call makes before it touches the card.
-void check_batch(const Scene::State *st, const Core *core, const void *rays, const void *out,
+void check_batch(const SceneState *st, const Card *card, const void *rays, const void *out,
                  size_t n, const char *what)
 {
-    check_scene(st, core);
+    check_scene(st, card);
     if (n && (!rays || !out))
         throw Error(ErrorCode::InvalidArgument, std::string(what) + ": null ray or result buffer");
 }
@@ -362,29 +277,60 @@ void barycentrics(const fpg_vertex *v, const Ray &r, float t, float *u, float *w
     *w = den != 0 ? float((d11 * q2 - d12 * q1) / den) : 0.f;
 }
 
-}  // namespace
+// Staging for one batch: on the stack for a few rays (the one-ray call of
+// pbrt-fpgray allocates nothing), else per thread, kept between calls.
+class Staging {
+public:
+    void size(size_t rays, size_t out_blocks)
+    {
+        if (rays <= kSmall && rays * out_blocks <= 2 * kSmall) {
+            in_ = small_in_;
+            out_ = small_out_;
+            return;
+        }
+        thread_local std::vector<inIntersectRay> big_in;
+        thread_local std::vector<fpg_block> big_out;
+        if (big_in.size() < rays)
+            big_in.resize(rays);
+        if (big_out.size() < rays * out_blocks)
+            big_out.resize(rays * out_blocks);
+        in_ = big_in.data();
+        out_ = big_out.data();
+    }
+    inIntersectRay *in() { return in_; }
+    fpg_block *out() { return out_; }
 
-namespace {
+private:
+    static constexpr size_t kSmall = 16;
+    inIntersectRay small_in_[kSmall];
+    fpg_block small_out_[2 * kSmall];
+    inIntersectRay *in_ = nullptr;
+    fpg_block *out_ = nullptr;
+};
+
 // One card transfer per batch; each ray names its slot in its rayid
 // (dedicated scene ids), so scenes need no CHGSCN per call and several
-// scenes can be used concurrently.
-void run_rays(Core &core, const Scene::State &st, const Ray *rays, size_t n, bool occlusion,
-                     Hit *hits, uint8_t *occ, size_t batch_limit)
+// scenes can be used concurrently. Every batch checks at run time that the
+// scene is still on the card, so a job queued before a reset fails.
+void run_rays(Card &card, const SceneState &st, const Ray *rays, size_t n, bool occlusion,
+              Hit *hits, uint8_t *occ, size_t batch_limit)
 {
-    const bool bary = !occlusion && (core.functions & FPG_FN_KDINT_BARY);
-    const uint32_t op = occlusion ? ((core.functions & FPG_FN_KDOCC) ? FPG_OP_KDOCC : FPG_OP_KDINT)
+    const bool bary = !occlusion && (card.functions & FPG_FN_KDINT_BARY);
+    const uint32_t op = occlusion ? ((card.functions & FPG_FN_KDOCC) ? FPG_OP_KDOCC : FPG_OP_KDINT)
                                   : (bary ? FPG_OP_KDINTB : FPG_OP_KDINT);
     const uint8_t out_blocks = bary ? FPG_KDINTB_OUT : FPG_KDINT_OUT;
-    std::vector<inIntersectRay> in;
-    std::vector<fpg_block> out;
-    for (size_t at = 0; at < n; at += batch_limit) {
-        const size_t m = std::min(batch_limit, n - at);
-        in.resize(m);
-        out.resize(m * out_blocks);
+    const size_t limit = std::max<size_t>(1, std::min<size_t>(batch_limit, card.max_rays[out_blocks]));
+    const uint32_t slot_bits = st.slot << FPG_RAYID_SLOT_SHIFT;
+    Staging stage;
+    for (size_t at = 0; at < n; at += limit) {
+        const size_t m = std::min(limit, n - at);
+        stage.size(m, out_blocks);
+        inIntersectRay *in = stage.in();
+        fpg_block *out = stage.out();
         for (size_t i = 0; i < m; ++i) {
             const Ray &r = rays[at + i];
             inIntersectRay &x = in[i];
-            x.rayid = (st.slot << FPG_RAYID_SLOT_SHIFT) | uint32_t(i);
+            x.rayid = slot_bits | uint32_t(i);
             x.ox = r.org[0];
             x.oy = r.org[1];
             x.oz = r.org[2];
@@ -398,34 +344,36 @@ void run_rays(Core &core, const Scene::State &st, const Ray *rays, size_t n, boo
         t.arg = FPG_ARG_DEDICATED_SLOT;
         t.read_pattern = FPG_KDINT_IN;
         t.write_pattern = out_blocks;
-        t.offset = 1;
-        t.src = in.data();
-        t.dst = out.data();
-        {
-            std::lock_guard<std::mutex> xfer(core.transfer_lock);
-            core.backend->transfer(t);
-        }
+        t.offset = card.ray_offset[out_blocks];
+        t.src = in;
+        t.dst = out;
+        t.timeout_ms = transfer_timeout_ms(m);
+        card.transfer(t, &st.generation);
         for (size_t i = 0; i < m; ++i) {
             outIntersectRay o;
             std::memcpy(&o, &out[i * out_blocks], sizeof(o));
-            const uint32_t want = (st.slot << FPG_RAYID_SLOT_SHIFT) | uint32_t(i);
-            if (o.rayid != want)
+            if (o.rayid != (slot_bits | uint32_t(i)))
                 throw Error(ErrorCode::DeviceError,
                             "result " + std::to_string(at + i) + " came back with ray id " +
                                 std::to_string(o.rayid) + ": a result was lost or reordered");
             const bool failed = o.primitiveid >= FPG_PRIM_ERROR;
+            const uint32_t code = failed ? (o.primitiveid & 0xffu) : 0;
+            if (code == FPG_RAYERR_NO_SCENE)  // someone unloaded or reset it behind us
+                throw_scene_lost("the card answered that slot " + std::to_string(st.slot) +
+                                 " holds no scene");
             const bool is_hit = o.intersected == 1 && !failed;
             if (occlusion) {
-                occ[at + i] = is_hit ? 1 : 0;
+                occ[at + i] = failed ? uint8_t(kOcclusionError | code)
+                                     : (is_hit ? kOccluded : kNotOccluded);
                 continue;
             }
             Hit &h = hits[at + i];
             h = Hit();
             h.t = o.rtmax;
-            h.error = failed ? (o.primitiveid & 0xffu) : 0;
+            h.error = code;
             if (!is_hit)
                 continue;
-            if (o.primitiveid >= st.vertices.size() / 3)
+            if (o.primitiveid >= st.triangles)
                 throw Error(ErrorCode::DeviceError,
                             "result " + std::to_string(at + i) + " names triangle " +
                                 std::to_string(o.primitiveid) + " that the scene does not have");
@@ -446,8 +394,9 @@ void run_rays(Core &core, const Scene::State &st, const Ray *rays, size_t n, boo
 
 void Device::intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
-    check_batch(scene.state_.get(), impl_->core.get(), rays, hits, n, "intersect");
-    run_rays(*impl_->core, *scene.state_, rays, n, false, hits, nullptr, impl_->batch_limit);
+    DeviceState &d = self();
+    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "intersect");
+    run_rays(*d.card, *scene.state_, rays, n, false, hits, nullptr, d.batch_limit);
 }
 
 std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &rays)
@@ -459,8 +408,9 @@ std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &r
 
 void Device::occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
-    check_batch(scene.state_.get(), impl_->core.get(), rays, out, n, "occluded");
-    run_rays(*impl_->core, *scene.state_, rays, n, true, nullptr, out, impl_->batch_limit);
+    DeviceState &d = self();
+    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "occluded");
+    run_rays(*d.card, *scene.state_, rays, n, true, nullptr, out, d.batch_limit);
 }
 
 std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray> &rays)
@@ -470,27 +420,27 @@ std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray>
     return out;
 }
 
-std::future<void> Device::submit_intersect(const Scene &scene, const Ray *rays, Hit *hits,
-                                           size_t n)
+Job Device::submit_intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
-    check_batch(scene.state_.get(), impl_->core.get(), rays, hits, n, "submit_intersect");
-    // the scene stays loaded until the job has run
-    auto core = impl_->core;
+    DeviceState &d = self();
+    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "submit_intersect");
+    // the job holds the scene until it has run (the worker drops it then)
+    auto card = d.card;
     auto st = scene.state_;
-    const size_t limit = impl_->batch_limit;
-    return impl_->enqueue(
-        [core, st, rays, hits, n, limit] { run_rays(*core, *st, rays, n, false, hits, nullptr, limit); });
+    const size_t limit = d.batch_limit;
+    return Job(d.enqueue(
+        [card, st, rays, hits, n, limit] { run_rays(*card, *st, rays, n, false, hits, nullptr, limit); }));
 }
 
-std::future<void> Device::submit_occluded(const Scene &scene, const Ray *rays, uint8_t *out,
-                                          size_t n)
+Job Device::submit_occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
-    check_batch(scene.state_.get(), impl_->core.get(), rays, out, n, "submit_occluded");
-    auto core = impl_->core;
+    DeviceState &d = self();
+    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "submit_occluded");
+    auto card = d.card;
     auto st = scene.state_;
-    const size_t limit = impl_->batch_limit;
-    return impl_->enqueue(
-        [core, st, rays, out, n, limit] { run_rays(*core, *st, rays, n, true, nullptr, out, limit); });
+    const size_t limit = d.batch_limit;
+    return Job(d.enqueue(
+        [card, st, rays, out, n, limit] { run_rays(*card, *st, rays, n, true, nullptr, out, limit); }));
 }
 
 }  // namespace fpgray

@@ -18,6 +18,7 @@ const char *to_string(ErrorCode code)
     case ErrorCode::MeshFormat: return "mesh format";
     case ErrorCode::NotSupported: return "not supported by the card";
     case ErrorCode::System: return "system error";
+    case ErrorCode::SceneLost: return "scene lost by a reset of the card";
     }
     return "unknown error";
 }

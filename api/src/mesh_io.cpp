@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -44,17 +45,66 @@ void check_readable(const std::string &path)
         throw Error(ErrorCode::MeshFormat, path + ": cannot open", errno);
 }
 
-void add_fan(Mesh &m, const uint32_t *poly, size_t n)
+// Triangles of a polygon, with where they came from.
+void add_fan(Mesh &m, const uint32_t *poly, size_t n, uint32_t part, uint32_t face)
 {
     for (size_t k = 1; k + 1 < n; ++k) {
         m.indices.push_back(poly[0]);
         m.indices.push_back(poly[k]);
         m.indices.push_back(poly[k + 1]);
+        m.sources.push_back(Mesh::Source{part, face});
+    }
+}
+
+// What tinyobjloader lets through silently: a non-finite or missing vertex
+// coordinate becomes 0, faces of fewer than three vertices and line and
+// point elements vanish. Checked here, by line, before it parses.
+void check_obj_text(const std::string &path)
+{
+    std::ifstream f(path);
+    std::string line;
+    for (size_t no = 1; std::getline(f, line); ++no) {
+        const char *p = line.c_str();
+        while (*p == ' ' || *p == '\t')
+            ++p;
+        auto at = [&](const std::string &why) {
+            fail(path, "line " + std::to_string(no) + ": " + why);
+        };
+        if ((p[0] == 'l' || p[0] == 'p') && (p[1] == ' ' || p[1] == '\t'))
+            at(std::string(p[0] == 'l' ? "a line" : "a point") +
+               " element: the card intersects triangles only");
+        if (p[0] == 'v' && (p[1] == ' ' || p[1] == '\t')) {
+            const char *q = p + 2;
+            for (int k = 0; k < 3; ++k) {
+                char *end = nullptr;
+                const float x = std::strtof(q, &end);
+                if (end == q)
+                    at("a vertex needs three coordinates");
+                if (!std::isfinite(x))
+                    at("vertex coordinate " + std::string(q, size_t(end - q)) +
+                       " is not a finite number");
+                q = end;
+            }
+        } else if (p[0] == 'f' && (p[1] == ' ' || p[1] == '\t')) {
+            size_t n = 0;
+            for (const char *q = p + 1; *q;) {
+                while (*q == ' ' || *q == '\t' || *q == '\r')
+                    ++q;
+                if (!*q)
+                    break;
+                ++n;
+                while (*q && *q != ' ' && *q != '\t' && *q != '\r')
+                    ++q;
+            }
+            if (n < 3)
+                at("a face needs at least three vertices, this one has " + std::to_string(n));
+        }
     }
 }
 
 Mesh load_obj(const std::string &path)
 {
+    check_obj_text(path);
     tinyobj::ObjReaderConfig cfg;
     cfg.triangulate = false;
     cfg.vertex_color = false;
@@ -69,6 +119,9 @@ Mesh load_obj(const std::string &path)
     const size_t nv = m.vertex_count();
     std::vector<uint32_t> poly;
     for (const auto &shape : reader.GetShapes()) {
+        const uint32_t part = uint32_t(m.parts.size());
+        m.parts.push_back(shape.name);
+        uint32_t face = 0;
         size_t at = 0;
         for (unsigned fv : shape.mesh.num_face_vertices) {
             poly.clear();
@@ -79,7 +132,7 @@ Mesh load_obj(const std::string &path)
                 poly.push_back(uint32_t(vi));
             }
             at += fv;
-            add_fan(m, poly.data(), poly.size());
+            add_fan(m, poly.data(), poly.size(), part, face++);
         }
     }
     return m;
@@ -97,20 +150,28 @@ Mesh load_with_assimp(const std::string &path)
     for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
         const aiMesh *am = scene->mMeshes[i];
         const uint32_t base = uint32_t(m.vertex_count());
+        m.parts.push_back(am->mName.C_Str());
         for (unsigned v = 0; v < am->mNumVertices; ++v) {
+            const aiVector3D &p = am->mVertices[v];
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+                fail(path, "vertex " + std::to_string(v) + " is not finite");
             m.positions.push_back(am->mVertices[v].x);
             m.positions.push_back(am->mVertices[v].y);
             m.positions.push_back(am->mVertices[v].z);
         }
         for (unsigned f = 0; f < am->mNumFaces; ++f) {
             const aiFace &face = am->mFaces[f];
+            if (face.mNumIndices < 3)
+                fail(path, "face " + std::to_string(f) + " has " +
+                               std::to_string(face.mNumIndices) +
+                               " vertices: lines and points are not surfaces");
             poly.clear();
             for (unsigned k = 0; k < face.mNumIndices; ++k) {
                 if (face.mIndices[k] >= am->mNumVertices)
                     fail(path, "face refers to a vertex that does not exist");
                 poly.push_back(base + face.mIndices[k]);
             }
-            add_fan(m, poly.data(), poly.size());
+            add_fan(m, poly.data(), poly.size(), i, f);
         }
     }
     return m;
@@ -145,6 +206,9 @@ Mesh load_bin(const std::string &path)
     for (uint32_t i : m.indices)
         if (i >= nv)
             fail(path, "triangle refers to a vertex that does not exist");
+    for (size_t i = 0; i < m.positions.size(); ++i)
+        if (!std::isfinite(m.positions[i]))
+            fail(path, "vertex " + std::to_string(i / 3) + " is not finite");
     return m;
 }
 

@@ -1,10 +1,15 @@
 // SPDX-License-Identifier: MIT
 // class FPGRay: the thesis' calls as thin wrappers over fpgray::Device's
 // transfer, with the thesis' conventions (int* blocks, 0/1 results).
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
+#include "device_state.hpp"
 #include "fpgray/FPGRay.h"
 #include "fpgray/fpgray.hpp"
 
@@ -43,6 +48,16 @@ FPGRay::FPGRay() : FPGRay("") {}
 
 FPGRay::FPGRay(const char *device)
 {
+    const bool by_default = !device || !*device;
+    const char *env = std::getenv("FPGRAY_DEVICE");
+    struct stat st;
+    if (by_default && !(env && *env) && ::stat("/dev/fpgray0", &st) != 0) {
+        // the thesis detects a missing card with connected(): no silent
+        // fallback to the in-process card here (FPGRAY_DEVICE=emu asks for it)
+        error_ = "no FPGRay card: /dev/fpgray0 does not exist (is fpgray.ko loaded and a card "
+                 "present?); FPGRAY_DEVICE=emu selects the in-process card";
+        return;
+    }
     try {
         dev_ = std::make_unique<fpgray::Device>(device ? device : "");
     } catch (const std::exception &e) {
@@ -65,9 +80,13 @@ int FPGRay::resetFPGA(bool output)
     if (!dev_)
         return fail("not connected: " + error_);
     try {
-        dev_->reset();
-        if (output)
-            std::printf("FPGRay reset: resetter answered 0x%X\n", FPG_RESET_ACK);
+        const uint32_t answer = dev_->self().card->reset();
+        if (output) {
+            if (answer)
+                std::printf("FPGRay reset: resetter answered 0x%X\n", answer);
+            else
+                std::printf("FPGRay reset: acknowledged (fpgray.ko checked the resetter's answer)\n");
+        }
         return 0;
     } catch (const std::exception &e) {
         if (output)
@@ -78,15 +97,21 @@ int FPGRay::resetFPGA(bool output)
 
 int FPGRay::readRegister(int addr)
 {
-    if (!dev_) {
-        fail("not connected");
-        return -1;
-    }
+    uint32_t v = 0;
+    return readRegister(addr, &v) == 0 ? int(v) : kRegisterReadFailed;
+}
+
+int FPGRay::readRegister(int addr, uint32_t *value)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    if (!value)
+        return fail("readRegister: null value");
     try {
-        return int(dev_->read_register(uint32_t(addr)));
+        *value = dev_->read_register(uint32_t(addr));
+        return 0;
     } catch (const std::exception &e) {
-        fail(e.what());
-        return -1;
+        return fail(e.what());
     }
 }
 
@@ -117,11 +142,44 @@ int FPGRay::processFunc(int *dest, int *src, int numunits, uint8_t func, uint8_t
     }
 }
 
+int FPGRay::claim_lines(uint64_t first, uint64_t n)
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    fpgray::Card &c = *dev_->self().card;
+    std::lock_guard<std::mutex> book(c.book_lock);
+    c.sync_table();
+    if (!c.ram.claim(first, n))
+        return fail("loadScene: RAM lines " + std::to_string(first) + " .. " +
+                    std::to_string(first + n - 1) +
+                    " are in use by a scene of an fpgray::Device on this card");
+    return 0;
+}
+
+int FPGRay::claim_slot0()
+{
+    if (!dev_)
+        return fail("not connected: " + error_);
+    fpgray::Card &c = *dev_->self().card;
+    std::lock_guard<std::mutex> book(c.book_lock);
+    c.sync_table();
+    if (c.slots[0] == fpgray::Card::Slot::Scene)
+        return fail("kdIntersectChgScn: scene slot 0 (the thesis API's) is in use by a scene of "
+                    "an fpgray::Device on this card");
+    c.slots[0] = fpgray::Card::Slot::Thesis;
+    return 0;
+}
+
 int FPGRay::loadScene(int *src, int numunits)
 {
     // the header block plus numunits data blocks
     if (numunits < 0 || uint32_t(numunits) >= FPG_CMD_MAX_UNITS)
         return fail("loadScene: numunits must be 0 .. 16,777,214");
+    if (!src)
+        return fail("loadScene: null source");
+    // the lines written stay the thesis API's until the card is reset
+    if (claim_lines(uint64_t(uint32_t(src[0])) + 1, uint64_t(numunits)))
+        return 1;
     return processFunc(nullptr, src, numunits + 1, FPG_OP_LOAD, FPG_LOAD_IN, FPG_LOAD_OUT, 0);
 }
 
@@ -210,6 +268,8 @@ int FPGRay::kdIntersectChgScn(float worldspminx, float worldspminy, float worlds
     s.root_word2 = uint32_t(rootnodeAboveChild);
     s.prim_base = uint32_t(primbaseaddr);
     s.primidx_base = uint32_t(primindicesbase);
+    if (claim_slot0())
+        return 1;
     return processFunc(nullptr, reinterpret_cast<int *>(&s), 1, FPG_OP_CHGSCN, FPG_CHGSCN_IN,
                        FPG_CHGSCN_OUT, 0);
 }

@@ -5,6 +5,7 @@
 // camera hit, shuffled.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -6,6 +6,7 @@ add_executable(test_api
   test_batches.cpp
   test_thesis_api.cpp
   test_api_robustness.cpp
+  test_no_silent_wrong_answers.cpp
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)

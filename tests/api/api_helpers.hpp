@@ -4,6 +4,7 @@
 #ifndef FPGRAY_TEST_API_HELPERS_HPP
 #define FPGRAY_TEST_API_HELPERS_HPP
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -38,6 +39,21 @@ inline std::vector<fpgray::Ray> to_api(const std::vector<TestRay> &rays)
         out[i].tmax = rays[i].tmax;
     }
     return out;
+}
+
+// Two triangles covering [-1, 1]^2 at height z, facing the rays of ray_z().
+inline fpgray::Mesh quad_at(float z)
+{
+    fpgray::Mesh m;
+    m.positions = {-1, -1, z, 1, -1, z, 1, 1, z, -1, 1, z};
+    m.indices = {0, 1, 2, 0, 2, 3};
+    return m;
+}
+
+// A ray from (x, y, 0) along +z.
+inline fpgray::Ray ray_z(float x, float y, float tmax = INFINITY)
+{
+    return fpgray::Ray{{x, y, 0}, {0, 0, 1}, tmax};
 }
 
 inline Observed observed(const fpgray::Hit &h) { return Observed{h.hit(), h.t, h.prim_id}; }

@@ -15,19 +15,6 @@ using fpgray::ErrorCode;
 
 namespace {
 
-fpgray::Mesh quad_at(float z)
-{
-    fpgray::Mesh m;
-    m.positions = {-1, -1, z, 1, -1, z, 1, 1, z, -1, 1, z};
-    m.indices = {0, 1, 2, 0, 2, 3};
-    return m;
-}
-
-fpgray::Ray ray_z(float x, float y, float tmax = INFINITY)
-{
-    return fpgray::Ray{{x, y, 0}, {0, 0, 1}, tmax};
-}
-
 void expect_works(fpgray::Device &dev)
 {
     fpgray::Scene s = dev.upload(quad_at(4));
@@ -115,9 +102,16 @@ TEST(Robustness, BadRaysGetDocumentedResults)
         EXPECT_FALSE(h[size_t(i)].hit()) << i;
     EXPECT_EQ(h[2].t, 5);  // tmax kept on a miss
     EXPECT_TRUE(h[6].hit());
+    // occlusion reports the same per-ray errors (issue 14: a NaN shadow
+    // ray is not "lit")
     auto occ = dev.occluded(s, rays);
-    EXPECT_EQ(occ[0] | occ[1] | occ[2] | occ[3] | occ[4] | occ[5], 0);
-    EXPECT_EQ(occ[6], 1);
+    EXPECT_EQ(fpgray::occlusion_error(occ[0]), FPG_RAYERR_BAD_RAY);
+    EXPECT_EQ(fpgray::occlusion_error(occ[1]), FPG_RAYERR_BAD_RAY);
+    EXPECT_EQ(fpgray::occlusion_error(occ[2]), FPG_RAYERR_ZERO_DIR);
+    EXPECT_EQ(occ[3], fpgray::kNotOccluded);
+    EXPECT_EQ(fpgray::occlusion_error(occ[4]), FPG_RAYERR_BAD_RAY);
+    EXPECT_EQ(occ[5], fpgray::kNotOccluded);
+    EXPECT_EQ(occ[6], fpgray::kOccluded);
     expect_works(dev);
 }
 
@@ -140,6 +134,7 @@ TEST(Robustness, SceneTooLargeForTheCard)
 TEST(Robustness, SixteenScenesAtOnceAndSlotsAreReused)
 {
     fpgray::Device dev(test_device_name());
+    dev.reset();  // the whole card: no scene (or thesis slot) of an earlier test left
     std::vector<fpgray::Scene> scenes;
     for (int i = 0; i < 16; ++i)
         scenes.push_back(dev.upload(quad_at(float(i + 1))));
@@ -162,7 +157,7 @@ TEST(Robustness, ResetInvalidatesScenesAndTheDeviceKeepsWorking)
     fpgray::Device dev(test_device_name());
     fpgray::Scene s = dev.upload(quad_at(3));
     dev.reset();
-    EXPECT_EQ(code_of([&] { dev.intersect(s, {ray_z(0, 0)}); }), ErrorCode::InvalidArgument);
+    EXPECT_EQ(code_of([&] { dev.intersect(s, {ray_z(0, 0)}); }), ErrorCode::SceneLost);
     s = fpgray::Scene();
     expect_works(dev);
 }

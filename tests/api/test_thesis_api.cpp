@@ -2,6 +2,9 @@
 // The thesis-compatible calls (section 4.6) with the thesis' conventions.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdlib>
 #include <cstring>
 
 #include "api_helpers.hpp"
@@ -31,6 +34,45 @@ TEST(ThesisApi, NotConnectedSaysWhy)
     int buf[8] = {};
     EXPECT_EQ(hw.kdIntersect(buf, buf, 1, 1), 1);
     EXPECT_EQ(hw.resetFPGA(false), 1);
+}
+
+TEST(ThesisApi, WithoutACardTheDefaultIsNotConnected)
+{
+    struct stat st;
+    if (::stat("/dev/fpgray0", &st) == 0)
+        GTEST_SKIP() << "a card is present";
+    const char *env = std::getenv("FPGRAY_DEVICE");
+    const std::string saved = env ? env : "";
+    ::unsetenv("FPGRAY_DEVICE");
+    FPGRay hw;  // the thesis detects a missing card or driver with connected()
+    EXPECT_FALSE(hw.connected());
+    EXPECT_NE(std::string(hw.lastError()).find("/dev/fpgray0"), std::string::npos) << hw.lastError();
+    uint32_t v = 0;
+    EXPECT_EQ(hw.readRegister(131073), FPGRay::kRegisterReadFailed);
+    EXPECT_EQ(hw.readRegister(131073, &v), 1);
+    // the modern API falls back, and says so
+    fpgray::Device dev;
+    EXPECT_EQ(dev.info().name, "emu");
+    EXPECT_NE(dev.info().note.find("in-process"), std::string::npos);
+    if (!saved.empty())
+        ::setenv("FPGRAY_DEVICE", saved.c_str(), 1);
+}
+
+TEST(ThesisApi, ResetPrintsTheResettersAnswerAndRegistersTheirValue)
+{
+    if (test_device_name() != "emu")
+        GTEST_SKIP() << "the driver checks the answer itself";
+    FPGRay hw("emu");
+    ::testing::internal::CaptureStdout();
+    ASSERT_EQ(hw.resetFPGA(true), 0);
+    const std::string out = ::testing::internal::GetCapturedStdout();
+    EXPECT_NE(out.find("0x19E5E7"), std::string::npos) << out;  // thesis 4.7.1
+    // an undecoded word reads as the card's empty word, which is a value,
+    // not the failure code
+    uint32_t v = 0;
+    EXPECT_EQ(hw.readRegister(int(FPG_REG_LAST) + 1, &v), 0) << hw.lastError();
+    EXPECT_EQ(v, FPG_EMPTY_WORD);
+    EXPECT_NE(hw.readRegister(int(FPG_REG_LAST) + 1), FPGRay::kRegisterReadFailed);
 }
 
 TEST(ThesisApi, LoadSceneStoreRamRoundTrip)

@@ -189,7 +189,10 @@ TEST(Tools, BadInputGivesOneLineErrors)
 
 TEST(Tools, HelloRunsOnTheDefaultDevice)
 {
-    Result r = run(FPGRAY_HELLO);
+    // the thesis' FPGRay() needs a card or an explicit FPGRAY_DEVICE: no
+    // silent fallback (the in-process card where there is no card)
+    Result r = run(std::string("FPGRAY_DEVICE=${FPGRAY_DEVICE:-$(test -e /dev/fpgray0 || echo emu)} ") +
+                   FPGRAY_HELLO);
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("ray 100: hit triangle"), std::string::npos) << r.out;
 }

@@ -11,6 +11,15 @@ cmake --install "$build" --prefix "$prefix" > "$work/install.log"
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig:$prefix/lib/x86_64-linux-gnu/pkgconfig"
 export LD_LIBRARY_PATH="$prefix/lib:$prefix/lib/x86_64-linux-gnu"
 
+# the shared library exports the API only: nothing of the card model, the
+# backends or the bookkeeping (hidden visibility, FPGRAY_API)
+lib=$(find "$prefix" -name libfpgray.so.1 | head -1)
+leaks=$(nm -D --defined-only "$lib" | awk '{print $3}' | c++filt |
+        grep -E '^(fpg_|tinyobj|Assimp|fpgray::(detail::|Card|LineAllocator|open_card|make_|[A-Za-z]*Backend))' ||
+        true)
+if [ -n "$leaks" ]; then echo "libfpgray exports internals:" >&2; echo "$leaks" | head >&2; exit 1; fi
+echo "exported symbols: $(nm -D --defined-only "$lib" | wc -l)"
+
 c++ -std=c++17 "$src/consumer.cpp" -o "$work/pc_shared" $(pkg-config --cflags --libs fpgray)
 "$work/pc_shared"
 c++ -std=c++17 -static-libstdc++ "$src/consumer.cpp" -o "$work/pc_static" \

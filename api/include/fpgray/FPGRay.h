@@ -3,8 +3,14 @@
 // example compile: class FPGRay over int* memory blocks of plain C structs
 // (inIntersectRay, outIntersectRay from hw.h; rtmix is rtmax).
 //
-// Return values as in the thesis: 0 on success, 1 (or -1 for readRegister)
-// on failure; lastError() says why. Nothing throws.
+// Return values as in the thesis: 0 on success, 1 on failure; lastError()
+// says why. Nothing throws.
+//
+// Every FPGRay (and every fpgray::Device) of a process that names the same
+// card shares it: a scene loaded through one FPGRay is there for the next.
+// The RAM lines loadScene() writes and slot 0, which kdIntersectChgScn()
+// configures, stay the thesis API's until the card is reset; they are
+// refused while a Device's scene holds them, and Devices do not take them.
 #ifndef FPGRAY_THESIS_FPGRAY_H
 #define FPGRAY_THESIS_FPGRAY_H
 
@@ -12,16 +18,18 @@
 #include <memory>
 #include <string>
 
+#include "fpgray/api.hpp"
 #include "fpgray/hw.h"
 
 namespace fpgray {
 class Device;
 }
 
-class FPGRay {
+class FPGRAY_API FPGRay {
 public:
-    // Opens the default card: $FPGRAY_DEVICE, else /dev/fpgray0 if present,
-    // else the in-process card ("emu").
+    // Opens the card: $FPGRAY_DEVICE, else /dev/fpgray0. Without either,
+    // connected() is false (the thesis detects a missing card so); "emu"
+    // names the in-process card.
     FPGRay();
     explicit FPGRay(const char *device);
     ~FPGRay();
@@ -32,10 +40,16 @@ public:
     const char *lastError() const { return error_.c_str(); }
 
     // Resets the card, RAM included. Returns 0 on success, 1 if not; with
-    // output == true prints the resetter's answer (0x19E5E7).
+    // output == true prints the resetter's answer as read (0x19E5E7 when it
+    // acknowledges; through the driver, which checks it, that it did).
     int resetFPGA(bool output);
-    // Reserved register at word address addr (131072, 131073, 131074, ...).
+    // Reserved register at word address addr (131072, 131073, 131074, ...),
+    // or kRegisterReadFailed (INT_MIN) if it could not be read: not -1,
+    // which is the card's empty word 0xFFFFFFFF, a value registers answer.
+    // The second form is unambiguous: 0 and *value, or 1.
+    static constexpr int kRegisterReadFailed = -2147483647 - 1;
     int readRegister(int addr);
+    int readRegister(int addr, uint32_t *value);
     // Writes numunits blocks from src + 1 block to card RAM, starting at the
     // line held in src's first word plus one.
     int loadScene(int *src, int numunits);
@@ -64,6 +78,8 @@ public:
 
 private:
     int fail(const std::string &why);
+    int claim_lines(uint64_t first, uint64_t n);
+    int claim_slot0();
     std::unique_ptr<fpgray::Device> dev_;
     std::string error_;
 };

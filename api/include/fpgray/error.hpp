@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "fpgray/api.hpp"
+
 namespace fpgray {
 
 enum class ErrorCode {
@@ -20,11 +22,14 @@ enum class ErrorCode {
     MeshFormat,        // a mesh file could not be read
     NotSupported,      // the card lacks the function (not synthesized)
     System,            // a system call failed (see sys_errno())
+    SceneLost,         // the scene is gone: the card was reset (by reset(), the driver
+                       // after a timeout or signal, the watchdog, or another user of
+                       // the card); upload it again
 };
 
-const char *to_string(ErrorCode code);
+FPGRAY_API const char *to_string(ErrorCode code);
 
-class Error : public std::runtime_error {
+class FPGRAY_API Error : public std::runtime_error {
 public:
     Error(ErrorCode code, const std::string &what, int sys_errno = 0,
           uint32_t device_bits = 0);

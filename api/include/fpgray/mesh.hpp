@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "fpgray/api.hpp"
+
 namespace fpgray {
 
 // An indexed triangle mesh in world space. Triangle i is
@@ -15,6 +17,21 @@ namespace fpgray {
 struct Mesh {
     std::vector<float> positions;   // x, y, z per vertex
     std::vector<uint32_t> indices;  // 3 per triangle
+
+    // Where triangle i came from: the part (an OBJ object or group, a mesh
+    // of a PLY/OFF file) and the face of that part it was fanned from, so a
+    // renderer finds its material. Empty for a mesh made by hand: then
+    // source(i) is part 0, face i.
+    struct Source {
+        uint32_t part;
+        uint32_t face;
+    };
+    std::vector<std::string> parts;  // part names, in file order
+    std::vector<Source> sources;     // per triangle, or empty
+    Source source(size_t t) const
+    {
+        return sources.empty() ? Source{0, uint32_t(t)} : sources[t];
+    }
 
     size_t vertex_count() const { return positions.size() / 3; }
     size_t triangle_count() const { return indices.size() / 3; }
@@ -28,10 +45,10 @@ struct Mesh {
 // mesh.bin (RTMESH1, shared/scenes/DUMP-FORMAT.md). Polygons are
 // fan-triangulated in file order, so primitive ids follow the file.
 // Throws fpgray::Error (code MeshFormat) with the file name and the reason.
-Mesh load_mesh(const std::string &path);
+FPGRAY_API Mesh load_mesh(const std::string &path);
 
 // Write a mesh as RTMESH1.
-void save_mesh_bin(const Mesh &mesh, const std::string &path);
+FPGRAY_API void save_mesh_bin(const Mesh &mesh, const std::string &path);
 
 }  // namespace fpgray
 

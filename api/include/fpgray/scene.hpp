@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fpgray/api.hpp"
 #include "fpgray/hw.h"
 #include "fpgray/mesh.hpp"
 
@@ -38,8 +39,11 @@ struct BuildStats {
     double build_seconds = 0;
 };
 
+class CompiledScene;
+FPGRAY_API CompiledScene compile_scene(const Mesh &mesh, const BuildOptions &opt);
+
 // A compiled scene, independent of where it goes in card RAM.
-class CompiledScene {
+class FPGRAY_API CompiledScene {
 public:
     const std::vector<fpg_node> &nodes() const { return nodes_; }
     const std::vector<uint32_t> &prim_indices() const { return prim_indices_; }
@@ -73,7 +77,8 @@ private:
 // Throws Error(BadScene) for an empty mesh, an index out of range or a
 // non-finite vertex (naming the triangle), Error(InvalidArgument) for bad
 // options. Degenerate triangles are accepted and never hit.
-CompiledScene compile_scene(const Mesh &mesh, const BuildOptions &opt = BuildOptions());
+FPGRAY_API CompiledScene compile_scene(const Mesh &mesh,
+                                       const BuildOptions &opt = BuildOptions());
 
 }  // namespace fpgray
 

@@ -1,0 +1,25 @@
+# libfpgray's GoogleTest suites (label "api") under the sanitizers (issue
+# 14): AddressSanitizer + UBSan in $(ASAN), the card model's sanitizer build
+# of test-asan, and ThreadSanitizer in $(TSAN). The install check is left
+# out: it builds outside programs without the sanitizer runtimes.
+# Cold: about 6 minutes each on 2 cores (the library and test_api built
+# again); warm: the suites alone, about 1 (ASan) and 3 (TSan) minutes.
+TSAN := $(BUILD)/tsan
+API_SAN_CTEST = ctest -L api -E install_consumers --output-on-failure -j $(JOBS)
+
+.PHONY: test-api-asan test-api-tsan
+
+test-api-asan: deps $(ASAN)/build.ninja
+	cmake --build $(ASAN) -j $(JOBS) --target test_api
+	cd $(ASAN) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 $(API_SAN_CTEST)
+
+$(TSAN)/build.ninja: | deps
+	cmake -S . -B $(TSAN) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	      -DFPGRAY_TSAN=ON -DFPGRAY_BUILD_EXAMPLES=OFF $(CMAKE_FLAGS)
+
+test-api-tsan: deps $(TSAN)/build.ninja
+	cmake --build $(TSAN) -j $(JOBS) --target test_api
+	cd $(TSAN) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(API_SAN_CTEST)
+
+TEST_STAGES += test-api-asan test-api-tsan
