@@ -51,7 +51,7 @@ uint64_t now_ns()
 // recovery is testable without a card (docs/api.md, "Fault injection").
 struct EmuFaults {
     // stop taking input in the first transfer with more input blocks than
-    // this, after that many (command block and padding included), until
+    // this, after that many (command block included), until
     // the host gives up on the transfer; then work again (0: never)
     uint64_t stall_after = 0;
     uint64_t reset_at = 0;  // reset the card before this transfer (1-based; 0: never), as
@@ -278,19 +278,25 @@ private:
         } else {
             write_all(src + (p.first_block - 1), n);
         }
-        if (n < FPG_DMA_PERIOD_BLOCKS)  // the last period is padded
+        // The last period is padded with zero blocks, which the card ignores
+        // once the command has all its units: the in-process card skips
+        // them then (a one-ray call would move 1021 of them), and sends
+        // them as the driver does only if the command still awaits units.
+        if (n < FPG_DMA_PERIOD_BLOCKS &&
+            (fpg_card_read_register(card_, FPG_REG_STATUS) & FPG_STATUS_ACTIVE))
             write_all(zeros_.data(), FPG_DMA_PERIOD_BLOCKS - n);
     }
 
     void receive_period(const fpg_period &p, fpg_block *dst)
     {
-        fpg_block *to = dst + p.first_block;
-        const bool whole = p.data_blocks == FPG_DMA_PERIOD_BLOCKS;
-        fpg_block *buf = whole ? to : scratch_.data();
-        if (fpg_card_read(card_, buf, FPG_DMA_PERIOD_BLOCKS) != FPG_DMA_PERIOD_BLOCKS)
+        // straight into the caller's buffer; the rest of a last, short
+        // period (empty words, cropped by the driver) is read only if the
+        // card has blocks there, so that it ends as the driver leaves it
+        const size_t n = p.data_blocks;
+        if (fpg_card_read(card_, dst + p.first_block, n) != n)
             throw Error(ErrorCode::Timeout, "the card did not deliver its results (hung)");
-        if (!whole)  // crop the empty words after the last result
-            std::memcpy(to, buf, p.data_blocks * sizeof(fpg_block));
+        if (n < FPG_DMA_PERIOD_BLOCKS && fpg_card_read_register(card_, FPG_REG_FINISHED))
+            fpg_card_read(card_, scratch_.data(), FPG_DMA_PERIOD_BLOCKS - n);
     }
 
     std::string spec_;

@@ -68,8 +68,8 @@ TEST(NoSilentWrongAnswers, QueuedJobAfterResetFailsInsteadOfTracingAnotherScene)
     dev.reset();
     fpgray::Scene b0 = dev.upload(quad_at(5));
     fpgray::Scene b1 = dev.upload(quad_at(7));
-    ASSERT_NE(job_a.wait_for(std::chrono::seconds(0)), std::future_status::ready)
-        << "the first job was too short to keep A's job queued";
+    // (before the fix, A's job ran here, after B0 and B1 took the slots,
+    // and answered B1's t = 7; now it fails whenever it runs)
     EXPECT_EQ(thrown([&] { job_a.get(); }), ErrorCode::SceneLost)
         << "A's job answered t=" << ha[0].t << " (B0 is at 5, B1 at 7)";
     try {

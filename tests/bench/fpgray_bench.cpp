@@ -136,11 +136,18 @@ int main()
                         pass ? "secondary" : "primary", rays.size(), e1 / 1e6, e16 / 1e6, a / 1e6,
                         a / e1);
             std::printf("  (b) library, rays/batch:");
+            double one = 0;
             for (size_t b : batches) {
                 const double l = library(dev, sc, api, b);
+                if (b == 1)
+                    one = l;
                 std::printf("  %zu: %.2f [%.2fx a]", b, l / 1e6, l / a);
             }
             std::printf("\n");
+            // issue 12 target 2: a one-ray call costs at most 1 us over the
+            // traversal (a's time per ray)
+            std::printf("  one-ray call: %.3f us per ray, %.3f us over the traversal (target <= 1)\n",
+                        1e6 / one, 1e6 / one - 1e6 / a);
         }
     }
     return 0;
