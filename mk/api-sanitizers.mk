@@ -1,11 +1,15 @@
 # libfpgray's GoogleTest suites (label "api") under the sanitizers (issue
 # 14): AddressSanitizer + UBSan in $(ASAN), the card model's sanitizer build
-# of test-asan, and ThreadSanitizer in $(TSAN). The install check is left
-# out: it builds outside programs without the sanitizer runtimes.
-# Cold: about 6 minutes each on 2 cores (the library and test_api built
-# again); warm: the suites alone, about 1 (ASan) and 3 (TSan) minutes.
+# of test-asan, over the whole library suite; ThreadSanitizer in $(TSAN)
+# over the suites where threads meet (shared cards, jobs, resets, threads on
+# one Device, the thesis API): the Embree comparisons add no concurrency and
+# take ten times as long under TSan. The install check is left out: it
+# builds outside programs without the sanitizer runtimes.
+# Cold: the library and test_api built again, about 5 minutes per build on
+# 2 idle cores; warm: the runs alone, a few minutes each.
 TSAN := $(BUILD)/tsan
 API_SAN_CTEST = ctest -L api -E install_consumers --output-on-failure -j $(JOBS)
+API_TSAN_SUITES = 'Robustness|NoSilentWrongAnswers|ThesisApi'
 
 .PHONY: test-api-asan test-api-tsan
 
@@ -20,6 +24,7 @@ $(TSAN)/build.ninja: | deps
 
 test-api-tsan: deps $(TSAN)/build.ninja
 	cmake --build $(TSAN) -j $(JOBS) --target test_api
-	cd $(TSAN) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 $(API_SAN_CTEST)
+	cd $(TSAN) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  $(API_SAN_CTEST) -R $(API_TSAN_SUITES)
 
 TEST_STAGES += test-api-asan test-api-tsan
