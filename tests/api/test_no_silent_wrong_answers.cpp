@@ -3,8 +3,11 @@
 // meets in its first week either gives the right answer or throws. The
 // oracles are the scenes' own geometry (a quad at a known height answers
 // t = its height), Embree, and the thesis' protocol.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -15,6 +18,7 @@
 
 #include "api_helpers.hpp"
 #include "fpgray/FPGRay.h"
+#include "fpgray/ioctl.h"
 
 using namespace fpgtest;
 using fpgray::Error;
@@ -135,12 +139,18 @@ TEST(NoSilentWrongAnswers, ThesisProcessFuncAfterATimeoutGivesTheRightData)
 
 TEST(NoSilentWrongAnswers, AResetBehindTheLibrarysBackIsAnError)
 {
-    if (!is_emu())
-        GTEST_SKIP() << "the guest's driver tests reset the card behind the library";
-    // upload = LOAD + CHGSCN; the card is reset before transfer 3, as the
-    // driver does after a timeout in another process
-    fpgray::Device dev("emu:fault_reset_at=3");
+    // in-process: the card is reset before transfer 3 (upload = LOAD +
+    // CHGSCN), as the driver does after a timeout in another process;
+    // through the driver: another open file resets it
+    const std::string name = is_emu() ? "emu:fault_reset_at=3" : test_device_name();
+    fpgray::Device dev(name);
     fpgray::Scene s = dev.upload(quad_at(4));
+    if (!is_emu()) {
+        const int fd = ::open(name.c_str(), O_RDWR | O_CLOEXEC);
+        ASSERT_GE(fd, 0);
+        ASSERT_EQ(::ioctl(fd, FPGRAY_IOC_RESET), 0);
+        ::close(fd);
+    }
     std::vector<fpgray::Hit> h;
     EXPECT_EQ(thrown([&] { h = dev.intersect(s, {ray_z(0, 0)}); }), ErrorCode::SceneLost)
         << "answered hit=" << (h.empty() ? -1 : h[0].hit())
