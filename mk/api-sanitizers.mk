@@ -8,7 +8,10 @@
 # Cold: the library and test_api built again, about 5 minutes per build on
 # 2 idle cores; warm: the runs alone, a few minutes each.
 TSAN := $(BUILD)/tsan
-API_SAN_CTEST = ctest -L api -E install_consumers --output-on-failure -j $(JOBS)
+# a 64 MiB in-process card: the sanitizers' allocators touch (TSan) or
+# poison every page of the default 256 MiB card RAM at creation
+API_SAN_CTEST = FPGRAY_TEST_DEVICE=emu:ram_mib=64 \
+  ctest -L api -E install_consumers --output-on-failure -j $(JOBS)
 API_TSAN_SUITES = 'Robustness|NoSilentWrongAnswers|ThesisApi'
 
 .PHONY: test-api-asan test-api-tsan

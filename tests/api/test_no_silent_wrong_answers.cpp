@@ -40,9 +40,13 @@ ErrorCode thrown(const std::function<void()> &fn)
     return ErrorCode::System;
 }
 
-// Many rays at a real mesh: a job that keeps the card busy for a while.
+// Many rays at a real mesh: a job that keeps the card busy for a while
+// (under a sanitizer the card is ten times slower: fewer do).
 std::vector<fpgray::Ray> many_rays(const MeshCase &c, size_t copies)
 {
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+    copies = (copies + 7) / 8;
+#endif
     auto base = to_api(c.bounce);
     std::vector<fpgray::Ray> rays;
     rays.reserve(base.size() * copies);
