@@ -26,7 +26,9 @@ public:
     {
         throw Error(ErrorCode::NotSupported, "this card has no writable timing registers");
     }
-    virtual void reset() = 0;
+    // Returns the resetter's answer (FPG_RESET_ACK), or 0 where the driver
+    // checks it and does not pass it on.
+    virtual uint32_t reset() = 0;
     virtual DeviceInfo info() = 0;
 };
 
