@@ -75,3 +75,6 @@ if(FPGRAY_BUILD_TESTS)
   add_dependencies(test_tools fpgray-dump fpgray-synthbench fpgray-info fpgray-render hello_thesis)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
 endif()
+
+# pbrt-v3 as a client of the card: its dump checker (pbrt: make pbrt)
+add_subdirectory(pbrt-v3)

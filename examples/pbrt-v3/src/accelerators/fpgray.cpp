@@ -1,0 +1,319 @@
+// fpgray project, examples/pbrt-v3: Accelerator "fpgray" (docs/pbrt.md).
+//
+// The scene's triangles go to the card in pbrt's primitive order (card
+// primitive id = index among the triangles); the card builds pbrt's k-d tree
+// over them and answers each Intersect / IntersectP. The SurfaceInteraction
+// is then built by pbrt's own Triangle code from the card's hit, so shading
+// sees what it would see with "kdtree". Primitives the card cannot answer
+// (other shapes, alpha-masked triangles, instances) stay with a pbrt
+// KdTreeAccel, and the accelerator says so once on stderr.
+//
+// "string dump" "DIR": pbrt's own KdTreeAccel over the same triangles
+// answers instead, and every ray with its result is recorded in
+// DUMP-FORMAT (shared/scenes/DUMP-FORMAT.md) for fpgray-synthbench and
+// pbrt-dump-check.
+
+#include "accelerators/fpgray.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <atomic>
+#include <fstream>
+#include <mutex>
+#include <unordered_map>
+
+#include <fpgray/fpgray.hpp>
+
+#include "accelerators/kdtreeaccel.h"
+#include "interaction.h"
+#include "paramset.h"
+#include "shapes/triangle.h"
+
+namespace pbrt {
+
+namespace {
+
+// One 48-byte DUMP-FORMAT ray record.
+struct DumpRecord {
+    float org[3], tnear, dir[3], tfar;
+    float t;
+    uint32_t prim;
+    float u, v;
+};
+static_assert(sizeof(DumpRecord) == 48, "DUMP-FORMAT record");
+
+// Rays of one kind, kept in memory and written when the render ends.
+class RayLog {
+  public:
+    void Add(const DumpRecord &r) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        records_.push_back(r);
+    }
+    // flags: bit0 closest-hit reference, bit1 occlusion reference
+    bool Write(const std::string &path, uint32_t flags) const {
+        std::ofstream out(path, std::ios::binary);
+        const char magic[8] = {'R', 'T', 'R', 'A', 'Y', 'S', '1', 0};
+        const uint32_t head[6] = {uint32_t(records_.size()), 48, flags, 1, 0, 0};
+        out.write(magic, 8);
+        out.write(reinterpret_cast<const char *>(head), sizeof(head));
+        out.write(reinterpret_cast<const char *>(records_.data()),
+                  std::streamsize(records_.size() * sizeof(DumpRecord)));
+        return bool(out);
+    }
+    size_t Size() const { return records_.size(); }
+
+  private:
+    std::mutex mutex_;
+    std::vector<DumpRecord> records_;
+};
+
+DumpRecord RecordOf(const Ray &ray) {
+    DumpRecord r;
+    r.org[0] = ray.o.x; r.org[1] = ray.o.y; r.org[2] = ray.o.z;
+    r.dir[0] = ray.d.x; r.dir[1] = ray.d.y; r.dir[2] = ray.d.z;
+    r.tnear = 0;
+    r.tfar = ray.tMax;
+    r.t = INFINITY;
+    r.prim = 0xffffffffu;
+    r.u = r.v = 0;
+    return r;
+}
+
+fpgray::Ray CardRay(const Ray &ray) {
+    return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
+}
+
+class FPGRayAccel : public Aggregate {
+  public:
+    FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps);
+    ~FPGRayAccel();
+    Bounds3f WorldBound() const { return bounds_; }
+    bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
+    bool IntersectP(const Ray &ray) const;
+
+  private:
+    bool CardIntersect(const Ray &ray, SurfaceInteraction *isect) const;
+    bool DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const;
+    void CardError(uint32_t code) const;
+
+    // the card's primitives: triangle i is card primitive i
+    std::vector<std::shared_ptr<Primitive>> tris_;
+    std::vector<const GeometricPrimitive *> geo_;
+    std::vector<const Triangle *> shape_;
+    std::unordered_map<const Primitive *, uint32_t> id_of_;
+    std::shared_ptr<Primitive> rest_;       // what the card cannot answer
+    std::shared_ptr<KdTreeAccel> pbrt_kd_;  // dump mode: pbrt's answer
+    Bounds3f bounds_;
+    std::unique_ptr<fpgray::Device> dev_;
+    fpgray::Scene scene_;
+    std::string dump_dir_;
+    mutable RayLog dump_isect_, dump_occl_;
+    mutable std::mutex err_mutex_;
+    mutable uint32_t errors_seen_ = 0;  // bit per FPG_RAYERR_ code reported
+    mutable std::atomic<uint64_t> n_isect_{0}, n_occl_{0}, n_errors_{0};
+    mutable std::atomic<uint64_t> n_bary_card_{0}, n_rejected_{0};
+};
+
+FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
+                         const ParamSet &ps) {
+    const int isectCost = ps.FindOneInt("intersectcost", 80);
+    const int travCost = ps.FindOneInt("traversalcost", 1);
+    const Float emptyBonus = ps.FindOneFloat("emptybonus", 0.5f);
+    const int maxPrims = ps.FindOneInt("maxprims", 1);
+    const int maxDepth = ps.FindOneInt("maxdepth", -1);
+    const std::string device = ps.FindOneString("device", "");
+    dump_dir_ = ps.FindOneString("dump", "");
+
+    std::vector<std::shared_ptr<Primitive>> rest;
+    size_t alpha = 0, other = 0;
+    for (auto &p : prims) {
+        bounds_ = Union(bounds_, p->WorldBound());
+        auto *gp = dynamic_cast<const GeometricPrimitive *>(p.get());
+        auto *tri = gp ? dynamic_cast<const Triangle *>(gp->GetShape()) : nullptr;
+        if (tri && !tri->HasAlphaMask()) {
+            id_of_[p.get()] = uint32_t(tris_.size());
+            tris_.push_back(p);
+            geo_.push_back(gp);
+            shape_.push_back(tri);
+        } else {
+            (tri ? alpha : other)++;
+            rest.push_back(p);
+        }
+    }
+    if (!rest.empty()) {
+        fprintf(stderr,
+                "fpgray: %zu primitive(s) stay with pbrt's kdtree (%zu alpha-masked "
+                "triangles, %zu other shapes or instances); %zu triangles on the card\n",
+                rest.size(), alpha, other, tris_.size());
+        rest_ = std::make_shared<KdTreeAccel>(std::move(rest), isectCost, travCost,
+                                              emptyBonus, maxPrims, maxDepth);
+    }
+    if (tris_.empty()) return;
+
+    if (!dump_dir_.empty()) {
+        // pbrt's own tree over exactly the card's triangles
+        pbrt_kd_ = std::make_shared<KdTreeAccel>(tris_, isectCost, travCost, emptyBonus,
+                                                 maxPrims, maxDepth);
+        fpgray::Mesh mesh;
+        for (const Triangle *t : shape_)
+            for (int k = 0; k < 3; ++k) {
+                const Point3f &p = t->Vertex(k);
+                mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
+                mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
+            }
+        fpgray::save_mesh_bin(mesh, dump_dir_ + "/mesh.bin");
+        fprintf(stderr, "fpgray: dumping to %s: %zu triangles, pbrt's kdtree answers\n",
+                dump_dir_.c_str(), tris_.size());
+        return;
+    }
+
+    fpgray::Mesh mesh;
+    mesh.positions.reserve(9 * shape_.size());
+    for (const Triangle *t : shape_)
+        for (int k = 0; k < 3; ++k) {
+            const Point3f &p = t->Vertex(k);
+            mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
+            mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
+        }
+    fpgray::BuildOptions opt;
+    opt.isect_cost = isectCost;
+    opt.traversal_cost = travCost;
+    opt.empty_bonus = emptyBonus;
+    opt.max_prims = maxPrims;
+    opt.max_depth = maxDepth;
+    try {
+        dev_.reset(new fpgray::Device(device));
+        scene_ = dev_->upload(mesh, opt);
+    } catch (const fpgray::Error &e) {
+        Error("fpgray: %s; using pbrt's kdtree for the whole scene", e.what());
+        dev_.reset();
+        pbrt_kd_ = std::make_shared<KdTreeAccel>(tris_, isectCost, travCost, emptyBonus,
+                                                 maxPrims, maxDepth);
+        return;
+    }
+    const fpgray::BuildStats &st = scene_.stats();
+    fprintf(stderr,
+            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s\n",
+            dev_->info().name.c_str(), dev_->info().backend.c_str(), st.triangles,
+            st.nodes, st.depth, st.build_seconds);
+}
+
+FPGRayAccel::~FPGRayAccel() {
+    if (!dump_dir_.empty() && pbrt_kd_) {
+        const bool ok = dump_isect_.Write(dump_dir_ + "/intersect.rays", 1) &&
+                        dump_occl_.Write(dump_dir_ + "/occlusion.rays", 2);
+        fprintf(stderr, "fpgray: %s %zu intersect and %zu occlusion rays to %s\n",
+                ok ? "wrote" : "FAILED to write", dump_isect_.Size(), dump_occl_.Size(),
+                dump_dir_.c_str());
+    }
+    if (dev_)
+        fprintf(stderr,
+                "fpgray: card answered %llu intersect and %llu occlusion rays; %llu ray "
+                "errors; %llu hits with the card's barycentrics alone; %llu hits "
+                "rejected by pbrt's triangle after the card\n",
+                (unsigned long long)n_isect_, (unsigned long long)n_occl_,
+                (unsigned long long)n_errors_, (unsigned long long)n_bary_card_,
+                (unsigned long long)n_rejected_);
+}
+
+void FPGRayAccel::CardError(uint32_t code) const {
+    ++n_errors_;
+    std::lock_guard<std::mutex> lock(err_mutex_);
+    const uint32_t bit = 1u << (code & 31);
+    if (errors_seen_ & bit) return;
+    errors_seen_ |= bit;
+    Error("fpgray: the card could not process a ray (error 0x%02x); it is "
+          "answered as a miss (counted at exit)", code);
+}
+
+// The card's nearest hit, then pbrt's interaction for it.
+bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const {
+    const fpgray::Ray r = CardRay(ray);
+    fpgray::Hit h;
+    dev_->intersect(scene_, &r, &h, 1);
+    ++n_isect_;
+    if (h.error) CardError(h.error);
+    if (!h.hit()) return false;
+    const Triangle *tri = shape_[h.prim_id];
+    // The card returns t, b1, b2; pbrt's interpolation also wants b0 =
+    // e0/det, which 1 - b1 - b2 does not reproduce bit for bit. pbrt's own
+    // hit test of this one triangle gives it; if that test does not agree
+    // with the card's t, b1, b2 to the bit, the card's values are used.
+    Float t, b[3];
+    if (!tri->HitTest(ray, &t, b) || t != h.t || b[1] != h.u || b[2] != h.v) {
+        b[0] = 1 - h.u - h.v;
+        b[1] = h.u;
+        b[2] = h.v;
+        ++n_bary_card_;
+    }
+    if (!tri->InteractionFromHit(ray, b, isect)) {
+        ++n_rejected_;
+        return false;
+    }
+    geo_[h.prim_id]->FinishIntersect(ray, h.t, isect);
+    return true;
+}
+
+// pbrt's kdtree answers; the ray and the answer are recorded.
+bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const {
+    DumpRecord rec = RecordOf(ray);
+    const Ray orig = ray;
+    const bool hit = pbrt_kd_->Intersect(ray, isect);
+    if (hit) {
+        const uint32_t id = id_of_.at(isect->primitive);
+        Float t, b[3];
+        // the same test again for the barycentrics pbrt does not keep
+        if (!shape_[id]->HitTest(orig, &t, b) || t != ray.tMax)
+            LOG(FATAL) << "fpgray: pbrt's triangle test is not repeatable";
+        rec.t = ray.tMax;
+        rec.prim = id;
+        rec.u = b[1];
+        rec.v = b[2];
+    }
+    if (!dump_dir_.empty()) dump_isect_.Add(rec);
+    return hit;
+}
+
+bool FPGRayAccel::Intersect(const Ray &ray, SurfaceInteraction *isect) const {
+    bool hit = false;
+    if (!tris_.empty())
+        hit = pbrt_kd_ ? DumpIntersect(ray, isect) : CardIntersect(ray, isect);
+    // the rest sees the ray shortened to the card's hit (ray.tMax)
+    if (rest_ && rest_->Intersect(ray, isect)) hit = true;
+    return hit;
+}
+
+bool FPGRayAccel::IntersectP(const Ray &ray) const {
+    if (!tris_.empty()) {
+        bool occluded;
+        if (pbrt_kd_) {
+            occluded = pbrt_kd_->IntersectP(ray);
+            if (!dump_dir_.empty()) {
+                DumpRecord rec = RecordOf(ray);
+                if (occluded) {
+                    rec.t = 0;
+                    rec.prim = 0;
+                }
+                dump_occl_.Add(rec);
+            }
+        } else {
+            const fpgray::Ray r = CardRay(ray);
+            uint8_t o = 0;
+            dev_->occluded(scene_, &r, &o, 1);
+            ++n_occl_;
+            occluded = o != 0;
+        }
+        if (occluded) return true;
+    }
+    return rest_ && rest_->IntersectP(ray);
+}
+
+}  // namespace
+
+std::shared_ptr<Primitive> CreateFPGRayAccelerator(
+    std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps) {
+    return std::make_shared<FPGRayAccel>(std::move(prims), ps);
+}
+
+}  // namespace pbrt

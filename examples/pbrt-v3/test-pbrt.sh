@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# make test-pbrt (docs/pbrt.md): pbrt-v3 on the in-process card.
+# For both thesis scenes at the thesis' settings and both pbrt builds (stock
+# pbrt, and pbrt-card whose triangle test computes e0..e2 in double as the
+# card does):
+#   1. render with "fpgray" "string dump": pbrt's own kdtree answers, every
+#      ray and its result go to a DUMP-FORMAT dump (traced order);
+#   2. render with "fpgray" on the in-process card;
+#   3. the images: identical for pbrt-card, nearly identical for stock pbrt
+#      (both renders on 1 thread: BDPT's light-tracing splats are summed
+#      in thread order, so 2 threads alone change low bits of the image);
+#   4. pbrt-dump-check: the card on every ray of the dump against pbrt, bit
+#      for bit (--exact for pbrt-card: any difference fails);
+#   5. fpgray-synthbench on the dump, every ray verified (pbrt-card; on stock
+#      pbrt's dumps the verdict is reported: its float edge functions put a
+#      few grazing hits beyond the thesis' 1e-5 tolerance, docs/pbrt.md).
+# usage: examples/pbrt-v3/test-pbrt.sh BUILD_DIR
+# The dumps stay in BUILD_DIR/pbrt/dumps/{pbrt,pbrt-card}/{bathroom,coffee-splash}.
+set -uo pipefail
+
+here=$(cd "$(dirname "$0")" && pwd)
+repo=$(cd "$here/../.." && pwd)
+build=$(cd "${1:-build}" && pwd)
+scenes=${FPGRAY_PBRT_SCENES:-$repo/../shared/scenes/pbrt-v3}
+bin=$build/pbrt/bin
+tools=$build/release/examples
+out=$build/pbrt/test
+dumps=$build/pbrt/dumps
+pass=0 fail=0
+
+ok() { echo "PASS $*"; pass=$((pass + 1)); }
+bad() { echo "FAIL $*"; fail=$((fail + 1)); }
+run() {  # run NAME LOG command...: PASS/FAIL by exit status, log kept
+  local name=$1 log=$2
+  shift 2
+  if "$@" > "$log" 2>&1; then ok "$name"; else bad "$name (see $log)"; tail -n 5 "$log"; fi
+}
+
+# scene name, main file, size, spp, integrator ("" = the scene's own)
+scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 -"
+            "coffee-splash coffee-splash/splash.pbrt 100x80 2 path")
+
+for variant in pbrt-card pbrt; do
+  for s in "${scene_list[@]}"; do
+    read -r name main size spp integ <<< "$s"
+    dir=$out/$variant/$name
+    dump=$dumps/$variant/$name
+    rm -rf "$dir" "$dump"
+    mkdir -p "$dir" "$dump"
+    gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
+         --spp "$spp")
+    [ "$integ" = - ] || gen+=(--integrator "$integ")
+    "${gen[@]}" --name dump --image "$dir/kdtree.pfm" --accel fpgray \
+      --accel-param "\"string dump\" \"$dump\"" 2> "$dir/variant.log" &&
+    "${gen[@]}" --name card --image "$dir/fpgray.pfm" --accel fpgray \
+      --accel-param '"string device" "emu"' 2>> "$dir/variant.log" ||
+      { bad "$variant $name: scene variants"; continue; }
+
+    run "$variant $name: render with pbrt's kdtree, dump the rays" "$dir/dump.log" \
+      "$bin/$variant" --nthreads 1 "$dir/dump.pbrt"
+    run "$variant $name: render on the in-process card" "$dir/card.log" \
+      "$bin/$variant" --nthreads 1 "$dir/card.pbrt"
+    grep -h "^fpgray:" "$dir/dump.log" "$dir/card.log" | sed 's/^/  /'
+
+    if [ "$variant" = pbrt-card ]; then
+      run "$variant $name: card image identical to kdtree image" "$dir/compare.log" \
+        "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/fpgray.pfm"
+      run "$variant $name: every ray bit-exact (intersect, occlusion)" "$dir/check.log" \
+        "$tools/pbrt-v3/pbrt-dump-check" --exact --dump "$dump"
+    else
+      # stock pbrt's float edge functions round t and b0..b2 differently
+      # from the card's double ones on many hits: hit points move by ulps,
+      # the paths after them by more; the image stays close on average
+      run "$variant $name: card image nearly identical (mean |diff| < 1% of the mean)" \
+        "$dir/compare.log" "$here/compare-images.py" --max-mean-diff 0.01 \
+        "$dir/kdtree.pfm" "$dir/fpgray.pfm"
+      run "$variant $name: differences against stock pbrt counted" "$dir/check.log" \
+        "$tools/pbrt-v3/pbrt-dump-check" --dump "$dump"
+    fi
+    sed 's/^/  /' "$dir/compare.log" "$dir/check.log" | grep -v "^  *ray\|^    " | head -n 6
+    n=$(sed -n 's/^intersect .*: \([0-9]*\) rays.*/\1/p' "$dir/check.log")
+    synth=("$tools/tools/fpgray-synthbench" --mesh "$dump/mesh.bin" --rays "$dump/intersect.rays"
+           --sweep "1,4096,${n:-1}" --batches 100 --ray-budget 400000 --runs 1 --quiet
+           --csv "$dir/synthbench.csv" --plot "$dir/synthbench.png")
+    if [ "$variant" = pbrt-card ]; then
+      run "$variant $name: fpgray-synthbench verifies every ray" "$dir/synthbench.log" "${synth[@]}"
+    else
+      "${synth[@]}" > "$dir/synthbench.log" 2>&1 || true
+    fi
+    grep -h "^verified" "$dir/synthbench.log" | sed "s/^/  synthbench: /"
+  done
+done
+
+echo "stage pbrt: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
