@@ -5,7 +5,9 @@
 # then the library's per-call overhead of the one-ray path from
 # fpgray-synthbench on pbrt's own rays (batch 1 against batch 65536).
 # The render time is pbrt's own "Rendering" progress time (scene loading
-# and the tree builds excluded), best of RUNS (default 3).
+# and the tree builds excluded; 0.1 s resolution), best of RUNS (default 3);
+# the pixel samples are the thesis' times SPP_SCALE (default 4) so that the
+# renders last seconds.
 # usage: examples/pbrt-v3/bench-pbrt.sh BUILD_DIR
 set -euo pipefail
 
@@ -16,6 +18,7 @@ scenes=${FPGRAY_PBRT_SCENES:-$repo/../shared/scenes/pbrt-v3}
 pbrt=$build/pbrt/bin/${PBRT_BIN:-pbrt}
 out=$build/pbrt/bench
 runs=${RUNS:-3}
+spp_scale=${SPP_SCALE:-4}
 scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 -"
             "coffee-splash coffee-splash/splash.pbrt 100x80 2 path")
 
@@ -36,7 +39,7 @@ for s in "${scene_list[@]}"; do
   dir=$out/$name
   mkdir -p "$dir"
   gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
-       --spp "$spp")
+       --spp "$((spp * spp_scale))")
   [ "$integ" = - ] || gen+=(--integrator "$integ")
   "${gen[@]}" --name kdtree --image "$dir/kdtree.pfm" --accel kdtree 2> /dev/null
   "${gen[@]}" --name fpgray --image "$dir/fpgray.pfm" --accel fpgray \
@@ -50,9 +53,10 @@ for s in "${scene_list[@]}"; do
   done
 done
 
-# per-call overhead of the one-ray path, on pbrt's rays (make test-pbrt dumps)
+# per-call overhead of the one-ray path, on pbrt's rays (make test-pbrt's
+# pbrt-card dumps, which verify to the bit)
 for name in bathroom coffee-splash; do
-  dump=$build/pbrt/dumps/pbrt/$name
+  dump=$build/pbrt/dumps/pbrt-card/$name
   [ -f "$dump/intersect.rays" ] || continue
   "$build/release/examples/tools/fpgray-synthbench" --mesh "$dump/mesh.bin" \
     --rays "$dump/intersect.rays" --sweep 1,65536 --batches 20000 --ray-budget 1000000 \
