@@ -10,12 +10,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "dump_io.hpp"
 #include "fpgray/fpgray.hpp"
+#include "fpgray/scene.hpp"
 
 using namespace fpgex;
 
@@ -25,7 +27,9 @@ const char kUsage[] =
     "usage: pbrt-dump-check --dump DIR [--exact] [--device NAME] [--show N]\n"
     "Replay DIR/intersect.rays and DIR/occlusion.rays of a pbrt-fpgray dump on\n"
     "the card against DIR/mesh.bin and compare with pbrt's results to the bit.\n\n"
-    "  --dump DIR     the dump (mesh.bin, intersect.rays, occlusion.rays)\n"
+    "  --dump DIR     the dump (mesh.bin, intersect.rays, occlusion.rays, and\n"
+    "                 kdtree.bin: pbrt's tree, compared node for node with the\n"
+    "                 scene compiler's)\n"
     "  --exact        fail on any difference (dumps of pbrt-card)\n"
     "  --device NAME  emu (default), /dev/fpgray0, ...\n"
     "  --show N       print the first N differing rays that the float/double\n"
@@ -210,6 +214,55 @@ Counts check_occlusion(fpgray::Device &dev, const fpgray::Scene &scene, const Ra
     return c;
 }
 
+// DIR/kdtree.bin (pbrt's KdTreeAccel as built) against the card's scene
+// compiler on the same mesh, node for node. Returns the differences found
+// (0: identical); -1 if the dump has no tree.
+long compare_tree(const std::string &path, const fpgray::Mesh &mesh)
+{
+    std::FILE *f = std::fopen(path.c_str(), "rb");
+    if (!f)
+        return -1;
+    char magic[8];
+    uint32_t head[2];
+    std::vector<uint32_t> nodes, idx;
+    bool ok = std::fread(magic, 8, 1, f) == 1 && std::memcmp(magic, "PBRTKD1", 8) == 0 &&
+              std::fread(head, sizeof(head), 1, f) == 1;
+    if (ok) {
+        nodes.resize(2 * size_t(head[0]));
+        idx.resize(head[1]);
+        ok = std::fread(nodes.data(), 4, nodes.size(), f) == nodes.size() &&
+             std::fread(idx.data(), 4, idx.size(), f) == idx.size();
+    }
+    std::fclose(f);
+    if (!ok)
+        throw std::runtime_error(path + ": not a complete PBRTKD1 file");
+    const fpgray::CompiledScene cs = fpgray::compile_scene(mesh);
+    const auto &cn = cs.nodes();
+    const auto &ci = cs.prim_indices();
+    long diffs = 0;
+    if (cn.size() != head[0] || ci.size() != idx.size()) {
+        std::printf("  tree: pbrt %u nodes, %u indices; scene compiler %zu nodes, %zu indices\n",
+                    head[0], head[1], cn.size(), ci.size());
+        ++diffs;
+    }
+    const size_t n = std::min<size_t>(cn.size(), head[0]);
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t w0 = nodes[2 * i], w1 = nodes[2 * i + 1];
+        if (cn[i].word0 != w0 || cn[i].flags != (w1 & 3u) || cn[i].word2 != (w1 >> 2)) {
+            if (diffs++ < 5)
+                std::printf("  tree node %zu: pbrt (0x%08x, flags %u, %u), compiler (0x%08x, "
+                            "flags %u, %u)\n", i, w0, w1 & 3u, w1 >> 2, cn[i].word0,
+                            cn[i].flags, cn[i].word2);
+        }
+    }
+    for (size_t i = 0; i < std::min(ci.size(), idx.size()); ++i)
+        if (ci[i] != idx[i] && diffs++ < 5)
+            std::printf("  primitive index %zu: pbrt %u, compiler %u\n", i, idx[i], ci[i]);
+    std::printf("tree %s: pbrt %u nodes, %u primitive indices; scene compiler %s\n",
+                path.c_str(), head[0], head[1], diffs ? "DIFFERS" : "identical, node for node");
+    return diffs;
+}
+
 }  // namespace
 
 int main(int argc, char **argv)
@@ -241,6 +294,8 @@ int main(int argc, char **argv)
         fpgray::Device dev(device);
         const fpgray::Mesh mesh = fpgray::load_mesh(dir + "/mesh.bin");
         const fpgray::Scene scene = dev.upload(mesh);
+        // the tree does not depend on the triangle test: identical for both
+        const long tree_diffs = compare_tree(dir + "/kdtree.bin", mesh);
         const Counts ci = check_intersect(dev, scene, isect, mesh, nshow);
         std::printf("intersect %s: %zu rays, %zu hits; differ: %zu (hit/miss %zu, primitive "
                     "%zu, t %zu (max %zu ulps), barycentrics %zu), of them explained by float "
@@ -256,7 +311,7 @@ int main(int argc, char **argv)
             cli.die(dir + ": intersect.rays is empty");
         // --exact: nothing may differ; otherwise every difference must be
         // one that the float/double edge functions explain
-        ok = ci.errors == 0 && co.differing() == 0 &&
+        ok = ci.errors == 0 && co.differing() == 0 && tree_diffs <= 0 &&
              (exact ? ci.differing() == 0 : ci.differing() == ci.explained);
     } catch (const std::exception &e) {
         cli.die(e.what());

@@ -68,6 +68,25 @@ class RayLog {
     std::vector<DumpRecord> records_;
 };
 
+// pbrt's tree as built, for pbrt-dump-check to compare with the card's
+// scene compiler: "PBRTKD1\0", u32 nodes, u32 indices, then per node its
+// two 32-bit words (split or primitive or offset; flags | n << 2), then the
+// primitive indices.
+void WriteTree(const KdTreeAccel &kd, const std::string &path) {
+    int n = 0;
+    const void *nodes = kd.NodeRecords(&n);
+    const std::vector<int> &idx = kd.PrimitiveIndices();
+    std::ofstream out(path, std::ios::binary);
+    const char magic[8] = {'P', 'B', 'R', 'T', 'K', 'D', '1', 0};
+    const uint32_t head[2] = {uint32_t(n), uint32_t(idx.size())};
+    out.write(magic, 8);
+    out.write(reinterpret_cast<const char *>(head), sizeof(head));
+    out.write(static_cast<const char *>(nodes), std::streamsize(8) * n);
+    out.write(reinterpret_cast<const char *>(idx.data()),
+              std::streamsize(idx.size() * sizeof(int)));
+    if (!out) Error("fpgray: cannot write %s", path.c_str());
+}
+
 DumpRecord RecordOf(const Ray &ray) {
     DumpRecord r;
     r.org[0] = ray.o.x; r.org[1] = ray.o.y; r.org[2] = ray.o.z;
@@ -163,6 +182,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
                 mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
             }
         fpgray::save_mesh_bin(mesh, dump_dir_ + "/mesh.bin");
+        WriteTree(*pbrt_kd_, dump_dir_ + "/kdtree.bin");
         fprintf(stderr, "fpgray: dumping to %s: %zu triangles, pbrt's kdtree answers\n",
                 dump_dir_.c_str(), tris_.size());
         return;
