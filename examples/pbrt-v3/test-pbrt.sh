@@ -14,6 +14,8 @@
 #   5. fpgray-synthbench on the dump, every ray verified (pbrt-card; on stock
 #      pbrt's dumps the verdict is reported: its float edge functions put a
 #      few grazing hits beyond the thesis' 1e-5 tolerance, docs/pbrt.md).
+# and a small mixed scene (examples/pbrt-v3/scenes/mixed.pbrt): what the card
+# cannot answer stays with pbrt's kdtree, the image is kdtree's.
 # usage: examples/pbrt-v3/test-pbrt.sh BUILD_DIR
 # The dumps stay in BUILD_DIR/pbrt/dumps/{pbrt,pbrt-card}/{bathroom,coffee-splash}.
 set -uo pipefail
@@ -90,6 +92,24 @@ for variant in pbrt-card pbrt; do
     grep -h "^verified" "$dir/synthbench.log" | sed "s/^/  synthbench: /"
   done
 done
+
+# What the card cannot answer (a sphere, alpha-masked triangles, object
+# instances) stays with pbrt's kdtree beside the card, and says so; the
+# image is that of "kdtree"
+dir=$out/mixed
+mkdir -p "$dir"
+for a in kdtree fpgray; do
+  sed -e "s|\"OUT\"|\"$dir/$a.pfm\"|" -e "s|^# ACCELERATOR|Accelerator \"$a\"|" \
+    "$here/scenes/mixed.pbrt" > "$dir/$a.pbrt"
+  "$bin/pbrt-card" --nthreads 1 "$dir/$a.pbrt" > "$dir/$a.log" 2>&1
+done
+if grep -q "fpgray: 5 primitive(s) stay with pbrt's kdtree (2 alpha-masked triangles, 3 other" \
+     "$dir/fpgray.log" &&
+   "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/fpgray.pfm" > "$dir/compare.log"; then
+  ok "mixed scene: sphere, alpha mask, instances beside the card; image identical to kdtree"
+else
+  bad "mixed scene: fallback beside the card (see $dir)"
+fi
 
 echo "stage pbrt: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
