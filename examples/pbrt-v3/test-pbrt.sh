@@ -111,5 +111,17 @@ else
   bad "mixed scene: fallback beside the card (see $dir)"
 fi
 
+# a dump that cannot be written stops pbrt with one line, before rendering
+sed -e "s|\"OUT\"|\"$dir/bad.pfm\"|" \
+    -e "s|^# ACCELERATOR|Accelerator \"fpgray\" \"string dump\" \"$dir/missing/dir\"|" \
+    "$here/scenes/mixed.pbrt" > "$dir/bad-dump.pbrt"
+if ! timeout 120 "$bin/pbrt" --nthreads 1 "$dir/bad-dump.pbrt" > "$dir/bad-dump.log" 2>&1 &&
+   grep -q "^fpgray: cannot dump to .*missing/dir.*No such file" "$dir/bad-dump.log" &&
+   [ ! -e "$dir/bad.pfm" ]; then
+  ok "an unwritable dump directory: one-line error, exit status non-zero, no image"
+else
+  bad "an unwritable dump directory (see $dir/bad-dump.log)"
+fi
+
 echo "stage pbrt: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -17,6 +17,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <unistd.h>
 #include <cstring>
 #include <atomic>
 #include <fstream>
@@ -103,6 +105,13 @@ fpgray::Ray CardRay(const Ray &ray) {
     return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
 }
 
+class FPGRayAccel;
+// pbrt makes an object instance's aggregate with the scene's accelerator
+// too, before the scene's own (MakeScene comes last): the newest dumping
+// accelerator owns the dump directory, so the dump holds the scene's
+// top-level triangles and rays (instanced objects are not dumped).
+std::atomic<const FPGRayAccel *> dump_owner{nullptr};
+
 class FPGRayAccel : public Aggregate {
   public:
     FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps);
@@ -171,6 +180,9 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     if (tris_.empty()) return;
 
     if (!dump_dir_.empty()) {
+        if (dump_owner.exchange(this))
+            fprintf(stderr, "fpgray: an object instance's triangles are not dumped; "
+                            "the scene's own are\n");
         // pbrt's own tree over exactly the card's triangles
         pbrt_kd_ = std::make_shared<KdTreeAccel>(tris_, isectCost, travCost, emptyBonus,
                                                  maxPrims, maxDepth);
@@ -181,7 +193,16 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
                 mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
                 mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
             }
-        fpgray::save_mesh_bin(mesh, dump_dir_ + "/mesh.bin");
+        try {
+            fpgray::save_mesh_bin(mesh, dump_dir_ + "/mesh.bin");
+        } catch (const fpgray::Error &e) {
+            // a dump was asked for: rendering without it would lose it.
+            // _exit: exit() would wait for pbrt's worker threads forever
+            fprintf(stderr, "fpgray: cannot dump to \"%s\": %s\n", dump_dir_.c_str(),
+                    e.what());
+            fflush(stderr);
+            _exit(1);
+        }
         WriteTree(*pbrt_kd_, dump_dir_ + "/kdtree.bin");
         fprintf(stderr, "fpgray: dumping to %s: %zu triangles, pbrt's kdtree answers\n",
                 dump_dir_.c_str(), tris_.size());
@@ -220,7 +241,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
 }
 
 FPGRayAccel::~FPGRayAccel() {
-    if (!dump_dir_.empty() && pbrt_kd_) {
+    if (!dump_dir_.empty() && pbrt_kd_ && dump_owner == this) {
         const bool ok = dump_isect_.Write(dump_dir_ + "/intersect.rays", 1) &&
                         dump_occl_.Write(dump_dir_ + "/occlusion.rays", 2);
         fprintf(stderr, "fpgray: %s %zu intersect and %zu occlusion rays to %s\n",
@@ -291,7 +312,7 @@ bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const
         rec.u = b[1];
         rec.v = b[2];
     }
-    if (!dump_dir_.empty()) dump_isect_.Add(rec);
+    if (!dump_dir_.empty() && dump_owner == this) dump_isect_.Add(rec);
     return hit;
 }
 
@@ -309,7 +330,7 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
         bool occluded;
         if (pbrt_kd_) {
             occluded = pbrt_kd_->IntersectP(ray);
-            if (!dump_dir_.empty()) {
+            if (!dump_dir_.empty() && dump_owner == this) {
                 DumpRecord rec = RecordOf(ray);
                 if (occluded) {
                     rec.t = 0;
