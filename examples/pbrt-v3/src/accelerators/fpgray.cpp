@@ -101,6 +101,21 @@ DumpRecord RecordOf(const Ray &ray) {
     return r;
 }
 
+// The card's triangles: world-space vertices, three of their own each, so
+// that triangle i (card primitive id i) is pbrt's i-th triangle primitive.
+fpgray::Mesh CardMesh(const std::vector<const Triangle *> &tris) {
+    fpgray::Mesh mesh;
+    mesh.positions.reserve(9 * tris.size());
+    mesh.indices.reserve(3 * tris.size());
+    for (const Triangle *t : tris)
+        for (int k = 0; k < 3; ++k) {
+            const Point3f &p = t->Vertex(k);
+            mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
+            mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
+        }
+    return mesh;
+}
+
 fpgray::Ray CardRay(const Ray &ray) {
     return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
 }
@@ -186,13 +201,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
         // pbrt's own tree over exactly the card's triangles
         pbrt_kd_ = std::make_shared<KdTreeAccel>(tris_, isectCost, travCost, emptyBonus,
                                                  maxPrims, maxDepth);
-        fpgray::Mesh mesh;
-        for (const Triangle *t : shape_)
-            for (int k = 0; k < 3; ++k) {
-                const Point3f &p = t->Vertex(k);
-                mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
-                mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
-            }
+        const fpgray::Mesh mesh = CardMesh(shape_);
         try {
             fpgray::save_mesh_bin(mesh, dump_dir_ + "/mesh.bin");
         } catch (const fpgray::Error &e) {
@@ -209,14 +218,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
         return;
     }
 
-    fpgray::Mesh mesh;
-    mesh.positions.reserve(9 * shape_.size());
-    for (const Triangle *t : shape_)
-        for (int k = 0; k < 3; ++k) {
-            const Point3f &p = t->Vertex(k);
-            mesh.indices.push_back(uint32_t(mesh.positions.size() / 3));
-            mesh.positions.insert(mesh.positions.end(), {p.x, p.y, p.z});
-        }
+    const fpgray::Mesh mesh = CardMesh(shape_);
     fpgray::BuildOptions opt;
     opt.isect_cost = isectCost;
     opt.traversal_cost = travCost;
