@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the Debian packages the build and tests need, once: packages that
 # are already installed are not touched, and apt-get runs only if something
-# is missing. Usage: scripts/setup-deps.sh [host|qemu|vm|abi|all]
+# is missing. Usage: scripts/setup-deps.sh GROUP...   (default: host)
+# GROUP is one of the lists below (host qemu vm kernel fuzz pbrt abi deb) or all.
 set -euo pipefail
 
 host_pkgs=(build-essential cmake ninja-build pkg-config
@@ -10,21 +11,35 @@ host_pkgs=(build-essential cmake ninja-build pkg-config
   libassimp-dev         # PLY and OFF mesh input
   libtinyobjloader-dev  # OBJ mesh input in file order
   libpci-dev            # fpgray-info: PCI device discovery
-  libpng-dev)           # PNG output of the examples
+  libpng-dev            # PNG output of the examples
+  gnuplot-nox           # the benchmark plots (pngcairo and svg terminals)
+  glmark2-data)         # the Stanford bunny of the default scene without ../shared
 qemu_pkgs=(dpkg-dev meson ninja-build pkg-config python3 libglib2.0-dev
   libpixman-1-dev zlib1g-dev libfdt-dev seabios qemu-system-data)
 vm_pkgs=(busybox-static cpio xz-utils kmod linux-headers-amd64)
+# the debug guest kernel (tests/vm/kernel/build.sh) from Debian's source
+kernel_pkgs=(linux-source-6.1 build-essential flex bison bc libelf-dev xz-utils)
+# libFuzzer targets and QEMU's generic-fuzz: clang with its sanitizer and
+# fuzzer runtimes (plus the qemu group for the fuzzing QEMU)
+fuzz_pkgs=(clang libclang-rt-dev llvm)
+pbrt_pkgs=(xz-utils patch python3  # unpack and patch pbrt-v3, the scene variants
+  zlib1g-dev)                      # pbrt links the system zlib
 abi_pkgs=(abigail-tools xz-utils)  # libfpgray's ABI check (mk/api-abi.mk)
+# make deb and its tests: the Debian packages, the module through DKMS
+deb_pkgs=(dpkg-dev debhelper dh-dkms dkms fakeroot lintian help2man adduser)
 
+groups=(host qemu vm kernel fuzz pbrt abi deb)
+[ $# -gt 0 ] || set -- host
 want=()
-case "${1:-host}" in
-  host) want=("${host_pkgs[@]}") ;;
-  qemu) want=("${qemu_pkgs[@]}") ;;
-  vm) want=("${vm_pkgs[@]}") ;;
-  abi) want=("${abi_pkgs[@]}") ;;
-  all) want=("${host_pkgs[@]}" "${qemu_pkgs[@]}" "${vm_pkgs[@]}" "${abi_pkgs[@]}") ;;
-  *) echo "usage: $0 [host|qemu|vm|abi|all]" >&2; exit 2 ;;
-esac
+for g in "$@"; do
+  if [ "$g" = all ]; then set -- "${groups[@]}"; break; fi
+done
+for g in "$@"; do
+  case " ${groups[*]} " in
+    *" $g "*) list="${g}_pkgs[@]"; want+=("${!list}") ;;
+    *) echo "usage: $0 [${groups[*]}|all]..." >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${want[@]}"; do
