@@ -74,4 +74,8 @@ if(FPGRAY_BUILD_TESTS)
   target_link_libraries(test_tools PRIVATE fpgray_test_support fpgray_examples_common GTest::gtest_main)
   add_dependencies(test_tools fpgray-dump fpgray-synthbench fpgray-info fpgray-render hello_thesis)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
+  # the gnuplot charts, read back from their SVG
+  add_executable(test_plot ${PROJECT_SOURCE_DIR}/tests/examples/test_plot.cpp)
+  target_link_libraries(test_plot PRIVATE fpgray_examples_common GTest::gtest_main)
+  gtest_discover_tests(test_plot DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
 endif()

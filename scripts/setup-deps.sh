@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian packages the build and tests need, once: packages that
 # are already installed are not touched, and apt-get runs only if something
-# is missing. Usage: scripts/setup-deps.sh [host|qemu|vm|all]
+# is missing. Usage: scripts/setup-deps.sh [host|qemu|vm|deb|all]
 set -euo pipefail
 
 host_pkgs=(build-essential cmake ninja-build pkg-config
@@ -10,18 +10,23 @@ host_pkgs=(build-essential cmake ninja-build pkg-config
   libassimp-dev         # PLY and OFF mesh input
   libtinyobjloader-dev  # OBJ mesh input in file order
   libpci-dev            # fpgray-info: PCI device discovery
-  libpng-dev)           # PNG output of the examples
+  libpng-dev            # PNG output of the examples
+  gnuplot-nox           # the benchmark plots (pngcairo and svg terminals)
+  glmark2-data)         # the Stanford bunny of the default scene without ../shared
 qemu_pkgs=(dpkg-dev meson ninja-build pkg-config python3 libglib2.0-dev
   libpixman-1-dev zlib1g-dev libfdt-dev seabios qemu-system-data)
 vm_pkgs=(busybox-static cpio xz-utils kmod linux-headers-amd64)
+# make deb and its tests: the Debian packages, the module through DKMS
+deb_pkgs=(dpkg-dev debhelper dh-dkms dkms fakeroot lintian help2man adduser)
 
 want=()
 case "${1:-host}" in
   host) want=("${host_pkgs[@]}") ;;
   qemu) want=("${qemu_pkgs[@]}") ;;
   vm) want=("${vm_pkgs[@]}") ;;
-  all) want=("${host_pkgs[@]}" "${qemu_pkgs[@]}" "${vm_pkgs[@]}") ;;
-  *) echo "usage: $0 [host|qemu|vm|all]" >&2; exit 2 ;;
+  deb) want=("${deb_pkgs[@]}") ;;
+  all) want=("${host_pkgs[@]}" "${qemu_pkgs[@]}" "${vm_pkgs[@]}" "${deb_pkgs[@]}") ;;
+  *) echo "usage: $0 [host|qemu|vm|deb|all]" >&2; exit 2 ;;
 esac
 
 missing=()

@@ -38,7 +38,8 @@ const char kUsage[] =
     "                    sizes (default 1000000; 0 = no limit)\n"
     "  --runs N          runs per size, the fastest counts (default 3)\n"
     "  --csv FILE        write the table as CSV (default synthbench.csv)\n"
-    "  --plot FILE       write the throughput plot as PNG (default synthbench.png)\n"
+    "  --plot FILE       write the throughput plot as PNG (default synthbench.png),\n"
+    "                    with .svg and its gnuplot script .gp beside it\n"
     "  --quiet           no per-size progress\n"
     "Exit status 0 only if every ray verified.\n";
 
@@ -186,15 +187,14 @@ int main(int argc, char **argv)
         out << "batch_size,batches,fpgray_krays_per_s,embree_rtcIntersect1_krays_per_s\n";
         for (const auto &r : rows)
             out << r.batch << ',' << r.batches << ',' << r.fpgray_kps << ',' << r.embree_kps << '\n';
-        Series a{"FPGRAY " + dev.info().name, {}, {}, {200, 40, 30}};
-        Series e{"EMBREE RTCINTERSECT1", {}, {}, {30, 90, 200}};
-        for (const auto &r : rows) {
-            a.x.push_back(double(r.batch));
-            a.y.push_back(r.fpgray_kps);
-            e.x.push_back(double(r.batch));
-            e.y.push_back(r.embree_kps);
-        }
-        plot_png(plot, "THROUGHPUT AGAINST BATCH SIZE", "RAYS PER BATCH (LOG)", "KRAYS/S", {a, e});
+        out.close();
+        if (!out)
+            die(csv + ": cannot write");
+        // the plot is drawn from the CSV
+        plot_csv(csv, plot, "Throughput against batch size", "rays per batch",
+                 "throughput [krays/s]",
+                 {{3, "FPGRay " + dev.info().name, {200, 40, 30}},
+                  {4, "Embree rtcIntersect1", {30, 90, 200}}});
         std::printf("wrote %s and %s\n", csv.c_str(), plot.c_str());
         for (const auto &f : total.failures)
             std::printf("FAILED %s\n", f.c_str());
