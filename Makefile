@@ -97,7 +97,8 @@ demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
 
 bench: build driver
-	$(RELEASE)/tests/bench/fpgray-bench
+	mkdir -p $(BUILD)/bench
+	$(RELEASE)/tests/bench/fpgray-bench $(BUILD)/bench
 	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_SHOW=1 tests/vm/boot.sh $(BUILD) bench "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/90-bench.sh -- $(GUEST_ALL) $(RELEASE)/tests/bench/fpgray-stack-bench
 

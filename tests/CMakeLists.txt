@@ -31,7 +31,9 @@ endif()
 
 # make bench (not a test)
 find_package(embree 3 REQUIRED)
-add_executable(fpgray-bench bench/fpgray_bench.cpp support/embree_oracle.cpp)
+add_executable(fpgray-bench bench/fpgray_bench.cpp support/embree_oracle.cpp
+  ${PROJECT_SOURCE_DIR}/examples/common/plot.cpp)
+target_include_directories(fpgray-bench PRIVATE ${PROJECT_SOURCE_DIR}/examples/common)
 target_link_libraries(fpgray-bench PRIVATE fpgray fpgray_test_support embree)
 set_target_properties(fpgray-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 

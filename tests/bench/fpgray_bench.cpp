@@ -2,16 +2,21 @@
 // make bench: single-threaded throughput, same rays, one run, side by side:
 // (a) the card model's KdINT alone, (b) the library on the in-process card
 // at several batch sizes, (c) Embree rtcIntersect1 / rtcIntersect16; and
-// the SAH build beside Embree's high-quality build.
+// the SAH build beside Embree's high-quality build. Each scene and ray set
+// also goes to OUTDIR/bench-SCENE-RAYS.csv and its plot (.png, .svg, .gp).
+// usage: fpgray-bench [OUTDIR]   (default: the current directory)
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "embree_oracle.hpp"
 #include "fpgray/fpgray.hpp"
 #include "fpgray_card.h"
+#include "plot.hpp"
 #include "rays.hpp"
 #include "scenes.hpp"
 
@@ -102,7 +107,34 @@ double embree16(const EmbreeScene &e, const std::vector<TestRay> &rays)
 
 }  // namespace
 
-int main()
+// the table of one scene and ray set as CSV, and its chart drawn from it:
+// the library against batch size, the batch-free references as flat lines
+static void write_chart(const std::string &out, const std::string &scene, const char *pass,
+                 const std::vector<std::pair<size_t, double>> &library, double a, double e1,
+                 double e16)
+{
+    const std::string stem = out + "/bench-" + scene.substr(0, scene.find('.')) + "-" + pass;
+    {
+        std::ofstream csv(stem + ".csv");
+        csv << "batch_size,library_mrays_per_s,model_kdint_mrays_per_s,"
+               "embree_rtcIntersect1_mrays_per_s,embree_rtcIntersect16_mrays_per_s\n";
+        for (const auto &[b, l] : library)
+            csv << b << ',' << l / 1e6 << ',' << a / 1e6 << ',' << e1 / 1e6 << ',' << e16 / 1e6
+                << '\n';
+        if (!csv.flush())
+            throw std::runtime_error(stem + ".csv: cannot write");
+    }
+    fpgex::plot_csv(stem + ".csv", stem + ".png",
+                    scene + ", " + pass + " rays: one thread each", "rays per batch",
+                    "throughput [Mrays/s]",
+                    {{2, "libfpgray on the in-process card", {200, 40, 30}},
+                     {3, "card model KdINT alone", {230, 150, 20}},
+                     {4, "Embree rtcIntersect1", {30, 90, 200}},
+                     {5, "Embree rtcIntersect16", {40, 150, 70}}});
+    std::printf("  wrote %s.csv and its plot %s.png\n", stem.c_str(), stem.c_str());
+}
+
+static int run(const std::string &out)
 {
     std::printf("FPGRay benchmark: one thread everywhere; Mrays/s; ratios in brackets\n");
     const size_t batches[] = {1, 16, 64, 256, 1024, 4096, 65536};
@@ -136,12 +168,25 @@ int main()
                         pass ? "secondary" : "primary", rays.size(), e1 / 1e6, e16 / 1e6, a / 1e6,
                         a / e1);
             std::printf("  (b) library, rays/batch:");
+            std::vector<std::pair<size_t, double>> lib;
             for (size_t b : batches) {
                 const double l = library(dev, sc, api, b);
                 std::printf("  %zu: %.2f [%.2fx a]", b, l / 1e6, l / a);
+                lib.push_back({b, l});
             }
             std::printf("\n");
+            write_chart(out, name, pass ? "secondary" : "primary", lib, a, e1, e16);
         }
     }
     return 0;
+}
+
+int main(int argc, char **argv)
+{
+    try {
+        return run(argc > 1 ? argv[1] : ".");
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "fpgray-bench: %s\n", e.what());
+        return 1;
+    }
 }
