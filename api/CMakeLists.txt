@@ -68,5 +68,14 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/FPGRayConfigVersion
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/FPGRayConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/FPGRayConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/FPGRay)
+# the .pc file finds the prefix from its own place: one ".." per component
+# of LIBDIR/pkgconfig (three for Debian's lib/x86_64-linux-gnu)
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(FPGRAY_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+else()
+  file(RELATIVE_PATH _up "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+  string(REGEX REPLACE "/$" "" _up "${_up}")
+  set(FPGRAY_PC_PREFIX "\${pcfiledir}/${_up}")
+endif()
 configure_file(fpgray.pc.in ${CMAKE_CURRENT_BINARY_DIR}/fpgray.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fpgray.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
