@@ -50,6 +50,8 @@ if installed "${pkgs[@]}"; then
   dpkg_wait --purge "${pkgs[@]}" > /dev/null
 fi
 
+# make deb failed already if lintian had an error or a warning; count it
+check lintian-clean sh -c "test -f '$debs/lintian.txt' && ! grep -q '^[EW]: ' '$debs/lintian.txt'"
 echo "test-deb: installing $(cd "$debs" && echo *.deb)"
 check dpkg-install dpkg_wait -i "$debs"/libfpgray1_"$ver"_*.deb "$debs"/libfpgray-dev_"$ver"_*.deb \
   "$debs"/fpgray-dkms_"$ver"_all.deb "$debs"/fpgray-tools_"$ver"_*.deb
