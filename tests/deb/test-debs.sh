@@ -52,9 +52,10 @@ fi
 
 # make deb failed already if lintian had an error or a warning; count it
 check lintian-clean sh -c "test -f '$debs/lintian.txt' && ! grep -q '^[EW]: ' '$debs/lintian.txt'"
-echo "test-deb: installing $(cd "$debs" && echo *.deb)"
-check dpkg-install dpkg_wait -i "$debs"/libfpgray1_"$ver"_*.deb "$debs"/libfpgray-dev_"$ver"_*.deb \
-  "$debs"/fpgray-dkms_"$ver"_all.deb "$debs"/fpgray-tools_"$ver"_*.deb
+debfiles=("$debs"/libfpgray1_"$ver"_*.deb "$debs"/libfpgray-dev_"$ver"_*.deb
+          "$debs"/fpgray-dkms_"$ver"_all.deb "$debs"/fpgray-tools_"$ver"_*.deb)
+echo "test-deb: installing ${debfiles[*]##*/}"
+check dpkg-install dpkg_wait -i "${debfiles[@]}"
 check all-four-installed installed "${pkgs[@]}"
 
 # an outside program against /usr: pkg-config, then CMake's find_package
@@ -99,7 +100,7 @@ G=$root/tests/vm/guest
   "$build/release/tests/vm/fpgray-drvtest" /usr/bin/fpgray-info | tee "$work/vm.out"
 vm_rc=${PIPESTATUS[0]}
 # a guest that ends without its result line still counts as a failure
-grep -q '^vm deb-dkms ' "$work/vm.out" || echo "vm deb-dkms (boot.sh exit $vm_rc): 0 passed, 1 failed"
+grep -q '^vm deb-dkms ' "$work/vm.out" || echo "vm deb-dkms (failed): 0 passed, 1 failed"
 
 # purge: nothing of the packages left
 dpkg_wait --purge "${pkgs[@]}" > "$work/purge.log" 2>&1

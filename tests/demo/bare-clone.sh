@@ -17,7 +17,7 @@ clone=$top/fpgray
 mkdir -p "$clone"
 find "$clone" -mindepth 1 -maxdepth 1 ! -name build -exec rm -rf {} +
 find "$top" -mindepth 1 -maxdepth 1 ! -name fpgray -exec rm -rf {} +
-rm -rf "$clone/build/release/CMakeCache.txt" "$clone/build/demo"
+rm -rf "$clone/build/release/CMakeCache.txt" "$clone/build/release/build.ninja" "$clone/build/demo"
 (cd "$root" && git ls-files -z -co --exclude-standard) |
   while IFS= read -r -d '' f; do
     [ -e "$root/$f" ] || continue
