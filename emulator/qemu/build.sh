@@ -73,13 +73,19 @@ if ! grep -q "fpgray-test" "$tree/tests/qtest/meson.build"; then
     echo "build.sh: could not add the qtest to tests/qtest/meson.build" >&2; exit 1; }
 fi
 
+# tests/fuzz/build-qemu-fuzz.sh only wants the prepared tree
+if [ -n "${FPGRAY_QEMU_PREPARE_ONLY:-}" ]; then
+  echo "$tree"
+  exit 0
+fi
+
 if [ ! -f "$bld/build.ninja" ]; then
   mkdir -p "$bld"
   (cd "$bld" && "$tree/configure" --target-list=x86_64-softmmu --without-default-features \
       --enable-kvm --enable-tcg --enable-fdt=system --disable-docs --disable-tools \
       --disable-debug-info >&2)
 fi
-ninja -C "$bld" qemu-system-x86_64 tests/qtest/fpgray-test >&2
+ninja -C "$bld" -j "${FPGRAY_JOBS:-2}" qemu-system-x86_64 tests/qtest/fpgray-test >&2
 ln -sfn "$bld/qemu-system-x86_64" "$out/qemu-system-x86_64"
 ln -sfn "$bld/tests/qtest/fpgray-test" "$out/fpgray-test"
 echo "build.sh: built QEMU $ver with -device fpgray" >&2

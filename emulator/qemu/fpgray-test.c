@@ -2,7 +2,11 @@
  * QTest for the FPGRay PCI device (-device fpgray): registers, resetter,
  * watchdog on the virtual clock, DMA through both descriptor controllers
  * per the shared period schedule, MSI, a real scene against a brute-force
- * reference, bad descriptors and every fault-injection property.
+ * reference, bad descriptors and every fault-injection property; the
+ * regressions of issue 11 (aborts and resets racing the worker, MMIO and
+ * QMP answering during the longest batch a guest can ask for, outbuf
+ * limits, access widths, reserved fields, ABORTED, unplug) and batched
+ * posting as the driver does it.
  *
  * FPGRAY_QTEST_DATA names the scene data made by fpgray-qtest-data.
  *
@@ -12,6 +16,7 @@
 #include "qemu/osdep.h"
 #include <math.h>
 #include "libqtest.h"
+#include "qapi/qmp/qdict.h"
 #include "libqos/pci-pc.h"
 #include "libqos/pci.h"
 #include "hw/pci/pci_regs.h"
@@ -88,9 +93,9 @@ static void dma_setup(Card *c)
     c->rd_slot = c->wr_slot = 0;
 }
 
-/* Queue one descriptor; returns its slot. */
-static uint32_t post(Card *c, bool read_dir, uint64_t host, uint32_t bytes,
-                     uint32_t ctrl)
+/* Write one descriptor into the next slot without ringing; its slot. */
+static uint32_t put_desc(Card *c, bool read_dir, uint64_t host, uint32_t bytes,
+                         uint32_t ctrl)
 {
     uint64_t table = read_dir ? TABLE_RD : TABLE_WR;
     uint32_t *slot = read_dir ? &c->rd_slot : &c->wr_slot;
@@ -108,9 +113,23 @@ static uint32_t post(Card *c, bool read_dir, uint64_t host, uint32_t bytes,
     d.ctrl = ctrl | ((i & 0xffff) << FPG_DESC_ID_SHIFT);
     qtest_writel(c->qts, table + 4 * i, 0);
     qtest_memwrite(c->qts, table + 512 + 32 * i, &d, sizeof(d));
-    wr32(c, (read_dir ? FPG_DMA_RD_OFFSET : FPG_DMA_WR_OFFSET) +
-         FPG_DMA_LAST_PTR, i);
     *slot = (i + 1) % FPG_DMA_TABLE_ENTRIES;
+    return i;
+}
+
+static void ring(Card *c, bool read_dir, uint32_t last)
+{
+    wr32(c, (read_dir ? FPG_DMA_RD_OFFSET : FPG_DMA_WR_OFFSET) +
+         FPG_DMA_LAST_PTR, last);
+}
+
+/* Queue one descriptor; returns its slot. */
+static uint32_t post(Card *c, bool read_dir, uint64_t host, uint32_t bytes,
+                     uint32_t ctrl)
+{
+    uint32_t i = put_desc(c, read_dir, host, bytes, ctrl);
+
+    ring(c, read_dir, i);
     return i;
 }
 
@@ -135,24 +154,33 @@ static uint32_t wait_done(Card *c, bool read_dir, uint32_t slot)
  * One transfer per include/fpgray/schedule.h, as the driver does it:
  * command block and units from IN_BUF, results to OUT_BUF.
  */
+static void stage_input(Card *c, struct fpg_sched *s, uint32_t cmd,
+                        uint32_t arg, const void *units, uint32_t rdp,
+                        uint32_t wrp, uint32_t offset)
+{
+    struct fpg_cmd_block cb = { cmd, arg, { 0, 0 } };
+    uint64_t padded;
+
+    g_assert_cmpint(fpg_sched_init(s, cmd, rdp, wrp, offset,
+                                   reg(c, FPG_REG_OUTBUF_SIZE)), ==, 0);
+    padded = (uint64_t)s->rd_periods * FPG_DMA_PERIOD_BYTES;
+    qtest_bufwrite(c->qts, IN_BUF, &cb, 16);
+    if (s->in_blocks > 1) {
+        qtest_bufwrite(c->qts, IN_BUF + 16, units, (s->in_blocks - 1) * 16);
+    }
+    /* the zero padding of the last period */
+    qtest_memset(c->qts, IN_BUF + s->in_blocks * 16, 0,
+                 padded - s->in_blocks * 16);
+}
+
 static void transfer(Card *c, uint32_t cmd, uint32_t arg, const void *units,
                      uint32_t rdp, uint32_t wrp, uint32_t offset, void *out)
 {
     struct fpg_sched s = { 0 };
     struct fpg_sched_iter it = { 0, 0, 0 };
     struct fpg_period pr, pw;
-    struct fpg_cmd_block cb = { cmd, arg, { 0, 0 } };
-    uint64_t padded;
 
-    g_assert_cmpint(fpg_sched_init(&s, cmd, rdp, wrp, offset,
-                                   reg(c, FPG_REG_OUTBUF_SIZE)), ==, 0);
-    padded = (uint64_t)s.rd_periods * FPG_DMA_PERIOD_BYTES;
-    qtest_bufwrite(c->qts, IN_BUF, &cb, 16);
-    if (s.in_blocks > 1) {
-        qtest_bufwrite(c->qts, IN_BUF + 16, units, (s.in_blocks - 1) * 16);
-    }
-    /* the zero padding of the last period */
-    qtest_memset(c->qts, IN_BUF + s.in_blocks * 16, 0, padded - s.in_blocks * 16);
+    stage_input(c, &s, cmd, arg, units, rdp, wrp, offset);
     while (fpg_sched_next(&s, &it, &pr, &pw)) {
         uint32_t a = 0, b = 0;
 
@@ -171,6 +199,75 @@ static void transfer(Card *c, uint32_t cmd, uint32_t arg, const void *units,
         if (pw.active) {
             g_assert_cmphex(wait_done(c, false, b) & ~FPG_DONE_ID_MASK, ==,
                             FPG_DONE_VALID);
+        }
+    }
+    if (s.out_blocks) {
+        qtest_bufread(c->qts, OUT_BUF, out, s.out_blocks * 16);
+    }
+}
+
+/*
+ * The same transfer posted the way fpgray.ko's run_schedule() does it: as
+ * many schedule steps as there are free periods (outbuf / 1024 - 1, at most
+ * 8) written before one doorbell per direction, an interrupt request on
+ * the last descriptor only, and a wait for the last done words alone.
+ * Every done word of the batch must then be valid and error-free.
+ */
+static void transfer_batched(Card *c, uint32_t cmd, uint32_t arg,
+                             const void *units, uint32_t rdp, uint32_t wrp,
+                             uint32_t offset, void *out)
+{
+    struct fpg_sched s = { 0 };
+    struct fpg_sched_iter it = { 0, 0, 0 };
+    struct fpg_period pr, pw;
+    uint32_t slots = MIN(8, reg(c, FPG_REG_OUTBUF_SIZE) / FPG_DMA_PERIOD_BLOCKS);
+    bool more = true;
+
+    slots = slots > 1 ? slots - 1 : 1;
+    stage_input(c, &s, cmd, arg, units, rdp, wrp, offset);
+    while (more) {
+        uint32_t rd_slot[8], wr_slot[8], nrd = 0, nwr = 0, k;
+
+        while (nrd < slots && nwr < slots) {
+            more = fpg_sched_next(&s, &it, &pr, &pw);
+            if (!more) {
+                break;
+            }
+            if (pr.active) {
+                rd_slot[nrd++] = put_desc(c, true, IN_BUF + pr.first_block * 16,
+                                          FPG_DMA_PERIOD_BYTES, 0);
+            }
+            if (pw.active) {
+                wr_slot[nwr++] = put_desc(c, false,
+                                          OUT_BUF + pw.first_block * 16,
+                                          FPG_DMA_PERIOD_BYTES, 0);
+            }
+        }
+        if (nrd) {
+            uint64_t at = TABLE_RD + 512 + 32 * rd_slot[nrd - 1] + 20;
+
+            qtest_writel(c->qts, at, qtest_readl(c->qts, at) | FPG_DESC_IRQ);
+            ring(c, true, rd_slot[nrd - 1]);
+        }
+        if (nwr) {
+            uint64_t at = TABLE_WR + 512 + 32 * wr_slot[nwr - 1] + 20;
+
+            qtest_writel(c->qts, at, qtest_readl(c->qts, at) | FPG_DESC_IRQ);
+            ring(c, false, wr_slot[nwr - 1]);
+        }
+        if (nrd) {
+            g_assert(wait_done(c, true, rd_slot[nrd - 1]) & FPG_DONE_VALID);
+        }
+        if (nwr) {
+            g_assert(wait_done(c, false, wr_slot[nwr - 1]) & FPG_DONE_VALID);
+        }
+        for (k = 0; k < nrd; k++) {
+            g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4 * rd_slot[k]), ==,
+                            FPG_DONE_VALID | rd_slot[k]);
+        }
+        for (k = 0; k < nwr; k++) {
+            g_assert_cmphex(qtest_readl(c->qts, TABLE_WR + 4 * wr_slot[k]), ==,
+                            FPG_DONE_VALID | wr_slot[k]);
         }
     }
     if (s.out_blocks) {
@@ -272,7 +369,6 @@ static void test_full_duplex(void)
     for (i = 0; i < n * 4; i++) {
         g_assert_cmphex(out[i], ==, ~in[i]);
     }
-    /* two blocks in per unit, one out: KdINT's patterns on NOT_SYNTH data */
     g_assert_cmpuint(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS) &
                      FPG_DMA_STATUS_ERROR, ==, 0);
     g_free(in);
@@ -280,7 +376,96 @@ static void test_full_duplex(void)
     card_close(c);
 }
 
-static void test_kdint_scene(void)
+/*
+ * KdINT's patterns (two blocks in per ray, one out; KdINTB two out) on a
+ * card without the function: every ray is answered, with exactly as many
+ * "NSYN" blocks as the data sheet (section 5) promises, and nothing is
+ * left behind for the next transfer.
+ */
+static void test_not_synthesized(void)
+{
+    Card *c = card_open(",functions=0");
+    const uint32_t n = 3000;
+    uint32_t *rays = pattern(2 * n, 13), *out = g_malloc(2 * n * 16 + 16);
+    uint32_t i;
+
+    dma_setup(c);
+    memset(out, 0, 2 * n * 16 + 16);
+    transfer(c, FPG_CMD(FPG_OP_KDINT, n), 0, rays, 2, 1, 1, out);
+    for (i = 0; i < n * 4; i++) {
+        g_assert_cmphex(out[i], ==, FPG_NOT_SYNTH_WORD);
+    }
+    /* not one block more: the rest of the last period is the empty word */
+    g_assert_cmphex(qtest_readl(c->qts, OUT_BUF + n * 16), ==, FPG_EMPTY_WORD);
+    g_assert_cmpuint(reg(c, FPG_REG_ERRCNT_BASE + FPG_ERRCNT_NOTSYNTH), ==, n);
+    g_assert(reg(c, FPG_REG_ERROR) & FPG_ERR_NOT_SYNTH);
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_STATUS) & FPG_STATUS_ACTIVE, ==, 0);
+
+    memset(out, 0, 2 * n * 16 + 16);
+    transfer_batched(c, FPG_CMD(FPG_OP_KDINTB, n), 0, rays, 2, 2, 1, out);
+    for (i = 0; i < n * 8; i++) {
+        g_assert_cmphex(out[i], ==, FPG_NOT_SYNTH_WORD);
+    }
+    g_assert_cmphex(qtest_readl(c->qts, OUT_BUF + 2 * n * 16), ==,
+                    FPG_EMPTY_WORD);
+    g_assert_cmpuint(reg(c, FPG_REG_ERRCNT_BASE + FPG_ERRCNT_NOTSYNTH), ==,
+                     2 * n);
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    /* the card still passes data through */
+    transfer(c, FPG_CMD(FPG_OP_NOP, n), 0, rays, 1, 1, 1, out);
+    g_assert_cmpint(memcmp(out, rays, n * 16), ==, 0);
+    g_free(rays);
+    g_free(out);
+    card_close(c);
+}
+
+/*
+ * Batched posting as the driver does it, full duplex, every offset. With
+ * offset 2 a batch (outbuf / 1024 - 1 periods on top of the 2 periods its
+ * predecessor left) holds more results than the output buffer before its
+ * write descriptors are rung: the flow control of section 8 must hold the
+ * input back, nothing may be lost.
+ */
+static void test_batched_posting(void)
+{
+    Card *c = card_open(NULL);
+    const uint32_t n = 20000;
+    uint32_t *in = pattern(n, 17), *out = g_malloc(n * 16);
+    uint32_t off, i, bad;
+
+    dma_setup(c);
+    for (off = 0; off <= 2; off++) {
+        memset(out, 0, n * 16);
+        transfer_batched(c, FPG_CMD(FPG_OP_INV, n), 0, in, 1, 1, off, out);
+        for (i = bad = 0; i < n * 4; i++) {
+            bad += out[i] != ~in[i];
+        }
+        g_test_message("offset %u: %u of %u words differ, ERROR 0x%x", off,
+                       bad, n * 4, reg(c, FPG_REG_ERROR));
+        g_assert_cmpuint(bad, ==, 0);
+        g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+    }
+    g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+    g_free(in);
+    g_free(out);
+    card_close(c);
+
+    /* the smallest output buffer the schedule accepts: one step per batch */
+    c = card_open(",outbuf=2048");
+    dma_setup(c);
+    in = pattern(n, 19);
+    out = g_malloc(n * 16);
+    transfer_batched(c, FPG_CMD(FPG_OP_NOP, n), 0, in, 1, 1, 0, out);
+    g_assert_cmpint(memcmp(out, in, n * 16), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_free(in);
+    g_free(out);
+    card_close(c);
+}
+
+static void kdint_scene(bool batched)
 {
     const char *path = getenv("FPGRAY_QTEST_DATA");
     gchar *file = NULL;
@@ -313,7 +498,11 @@ static void test_kdint_scene(void)
     transfer(c, FPG_CMD(FPG_OP_LOAD, lines + 1), 0, load, 1, 0, 0, NULL);
     transfer(c, FPG_CMD(FPG_OP_CHGSCN, 1), 0, &scn, 4, 0, 0, NULL);
     out = g_malloc0((size_t)nrays * 16);
-    transfer(c, FPG_CMD(FPG_OP_KDINT, nrays), 0, p, 2, 1, 1, out);
+    if (batched) {
+        transfer_batched(c, FPG_CMD(FPG_OP_KDINT, nrays), 0, p, 2, 1, 1, out);
+    } else {
+        transfer(c, FPG_CMD(FPG_OP_KDINT, nrays), 0, p, 2, 1, 1, out);
+    }
     expect = (const uint32_t *)(p + (size_t)nrays * 32);
     for (i = 0; i < nrays; i++) {
         float t;
@@ -340,6 +529,16 @@ static void test_kdint_scene(void)
     g_free(out);
     g_free(file);
     card_close(c);
+}
+
+static void test_kdint_scene(void)
+{
+    kdint_scene(false);
+}
+
+static void test_kdint_scene_batched(void)
+{
+    kdint_scene(true);
 }
 
 static void test_bad_descriptors(void)
@@ -501,8 +700,13 @@ static void test_fault_hang_and_watchdog(void)
     g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4 * s), ==, 0); /* hung */
     g_assert(reg(c, FPG_REG_STATUS) & FPG_STATUS_STALLED);
     qtest_clock_step(c->qts, 9500 * 1000 * 1000ll);
+    g_usleep(200 * 1000);
     g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 0);
     qtest_clock_step(c->qts, 1000 * 1000 * 1000ll);
+    /* the card's worker applies the tick: give it a moment of real time */
+    for (int i = 0; i < 200 && reg(c, FPG_REG_RESETS) == 0; i++) {
+        g_usleep(10 * 1000);
+    }
     g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 1);
     g_assert(reg(c, FPG_REG_ERROR) & FPG_ERR_WATCHDOG);
     g_assert(rd32(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_STATUS) & FPG_IRQ_WATCHDOG);
@@ -526,7 +730,399 @@ static void test_watchdog_quiet_when_healthy(void)
 
     wr32(c, FPG_RST_WDT_CTRL, 1);
     qtest_clock_step(c->qts, 60ll * 1000 * 1000 * 1000);
+    g_usleep(200 * 1000); /* time for the worker to apply the ticks */
     g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 0);
+    card_close(c);
+}
+
+
+/* ------------------------------------------------------------------ */
+/* issue 11: the device defects                                        */
+/* ------------------------------------------------------------------ */
+
+#define DONE_ABORTED(id) (FPG_DONE_VALID | FPG_DONE_ERROR | \
+                          (FPG_DMA_E_ABORTED << FPG_DONE_ECODE_SHIFT) | (id))
+
+static uint32_t done_code(uint32_t done)
+{
+    return (done & FPG_DONE_ECODE_MASK) >> FPG_DONE_ECODE_SHIFT;
+}
+
+/* After a machine reset the BARs are gone: map them again. */
+static void card_remap(Card *c)
+{
+    qpci_device_enable(c->dev);
+    c->bar = qpci_iomap(c->dev, 0, NULL);
+}
+
+static void nop_works(Card *c)
+{
+    uint32_t *in = pattern(3000, 23), *out = g_malloc(3000 * 16);
+
+    dma_setup(c);
+    transfer(c, FPG_CMD(FPG_OP_NOP, 3000), 0, in, 1, 1, 1, out);
+    g_assert_cmpint(memcmp(in, out, 3000 * 16), ==, 0);
+    g_free(in);
+    g_free(out);
+}
+
+/*
+ * Defect 9: an ABORT while the worker sits in fault-delay-us. The aborted
+ * descriptor is reported ABORTED at once; the worker must not write its
+ * done word afterwards (the guest may have reused the table: the sentinel
+ * stays), must not complete it (COMPLETED) and must not underflow the
+ * queue (BUSY would stick and the table could not be set up again).
+ */
+static void test_abort_during_delay(void)
+{
+    Card *c = card_open(",fault-delay-us=300000");
+    uint32_t s;
+
+    dma_setup(c);
+    qtest_memset(c->qts, IN_BUF, 0, FPG_DMA_PERIOD_BYTES);
+    s = post(c, true, IN_BUF, FPG_DMA_PERIOD_BYTES, FPG_DESC_IRQ);
+    g_usleep(100 * 1000);  /* the data is in; the completion is delayed */
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4 * s), ==, 0);
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL,
+         FPG_DMA_CTRL_ABORT | FPG_DMA_CTRL_ENABLE);
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4 * s), ==, DONE_ABORTED(s));
+    g_assert_cmphex(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS), ==, 0);
+    qtest_writel(c->qts, TABLE_RD + 4 * s, 0xdeadbeef); /* reused memory */
+    g_usleep(500 * 1000);  /* well past the delay */
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4 * s), ==, 0xdeadbeef);
+    g_assert_cmpuint(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_COMPLETED), ==, 0);
+    g_assert_cmphex(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS), ==, 0);
+
+    /* the same with the card's reset command, on the write side (an idle
+     * card answers empty words at once) */
+    {
+        dma_setup(c);
+        s = post(c, false, OUT_BUF, FPG_DMA_PERIOD_BYTES, 0);
+        g_usleep(100 * 1000);
+        wr32(c, FPG_RST_RESET, FPG_RESET_KEY);
+        g_assert_cmphex(rd32(c, FPG_RST_RESET), ==, FPG_RESET_ACK);
+        g_assert_cmphex(qtest_readl(c->qts, TABLE_WR + 4 * s), ==,
+                        DONE_ABORTED(s));
+        qtest_writel(c->qts, TABLE_WR + 4 * s, 0xdeadbeef);
+        g_usleep(500 * 1000);
+        g_assert_cmphex(qtest_readl(c->qts, TABLE_WR + 4 * s), ==, 0xdeadbeef);
+        g_assert_cmphex(rd32(c, FPG_DMA_WR_OFFSET + FPG_DMA_STATUS), ==, 0);
+    }
+    nop_works(c);
+    card_close(c);
+}
+
+/*
+ * Defect 9: a machine reset during the delay. The old worker wrote a done
+ * word through the cleared table and divided by the ring size 0 (SIGFPE).
+ */
+static void test_machine_reset_during_delay(void)
+{
+    Card *c = card_open(",fault-delay-us=300000");
+    QDict *r;
+
+    dma_setup(c);
+    qtest_memset(c->qts, IN_BUF, 0, FPG_DMA_PERIOD_BYTES);
+    qtest_writel(c->qts, 0, 0x12345678); /* where a cleared table points */
+    post(c, true, IN_BUF, FPG_DMA_PERIOD_BYTES, 0);
+    g_usleep(100 * 1000);
+    r = qtest_qmp(c->qts, "{'execute': 'system_reset'}");
+    g_assert(qdict_haskey(r, "return"));
+    qobject_unref(r);
+    qtest_qmp_eventwait(c->qts, "RESET");
+    g_usleep(500 * 1000);
+    card_remap(c);
+    g_assert_cmphex(reg(c, FPG_REG_ID), ==, FPG_ID_MAGIC); /* alive */
+    g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 0);       /* power cycle */
+    g_assert_cmphex(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS), ==, 0);
+    g_assert_cmpuint(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_COMPLETED), ==, 0);
+    g_assert_cmphex(qtest_readl(c->qts, 0), ==, 0x12345678);
+    nop_works(c);
+    card_close(c);
+}
+
+/*
+ * The longest batch a guest can choose: every ray walks a leaf of 2^32 - 1
+ * primitives in zeroed card RAM until the 2^22-step limit. Rays go in as
+ * the driver sends them, the results are asked for.
+ */
+static void start_longest_batch(Card *c, uint32_t nrays)
+{
+    struct fpg_chgscn scn;
+    struct inIntersectRay *rays = g_new0(struct inIntersectRay, nrays);
+    struct fpg_cmd_block cb = { FPG_CMD(FPG_OP_KDINT, nrays), 0, { 0, 0 } };
+    uint32_t i;
+
+    memset(&scn, 0, sizeof(scn));
+    for (i = 0; i < 3; i++) {
+        scn.world_min[i] = -1;
+        scn.world_max[i] = 1;
+    }
+    scn.flags = FPG_SCN_VALID;
+    scn.root_flags = 3;           /* a leaf ... */
+    scn.root_word2 = 0xffffffffu; /* ... of 2^32 - 1 primitives */
+    scn.node_base = scn.prim_base = scn.primidx_base = 1;
+    dma_setup(c);
+    transfer(c, FPG_CMD(FPG_OP_CHGSCN, 1), 0, &scn, 4, 0, 0, NULL);
+    for (i = 0; i < nrays; i++) {
+        rays[i].rayid = i;
+        rays[i].oz = -5;
+        rays[i].dz = 1;
+        rays[i].rtmax = INFINITY;
+    }
+    qtest_bufwrite(c->qts, IN_BUF, &cb, 16);
+    qtest_bufwrite(c->qts, IN_BUF + 16, rays, nrays * 32);
+    g_free(rays);
+    for (i = 0; i * FPG_DMA_PERIOD_BLOCKS < 1 + 2 * nrays; i++) {
+        post(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES, FPG_DMA_PERIOD_BYTES, 0);
+    }
+    post(c, false, OUT_BUF, FPG_DMA_PERIOD_BYTES, 0);
+    g_usleep(200 * 1000); /* the worker is deep in the rays now */
+}
+
+static gint64 qmp_status_us(Card *c)
+{
+    gint64 t0 = g_get_monotonic_time();
+    QDict *r = qtest_qmp(c->qts, "{'execute': 'query-status'}");
+
+    g_assert(qdict_haskey(r, "return"));
+    qobject_unref(r);
+    return g_get_monotonic_time() - t0;
+}
+
+/*
+ * Defect 10: neither MMIO nor the monitor waits for intersection. For a
+ * second of the longest batch, QMP query-status and register reads and
+ * writes answer within 100 ms; then the reset command takes effect at
+ * once and the card runs a transfer again.
+ */
+static void test_mmio_during_longest_batch(void)
+{
+    Card *c = card_open(NULL);
+    gint64 start, worst_qmp = 0, worst_mmio = 0;
+    int n = 0;
+
+    start_longest_batch(c, 4096);
+    start = g_get_monotonic_time();
+    while (g_get_monotonic_time() - start < 1000 * 1000) {
+        gint64 t0;
+
+        worst_qmp = MAX(worst_qmp, qmp_status_us(c));
+        t0 = g_get_monotonic_time();
+        g_assert_cmphex(reg(c, FPG_REG_ID), ==, FPG_ID_MAGIC);
+        reg(c, FPG_REG_FINISHED);
+        g_assert(rd32(c, FPG_DMA_WR_OFFSET + FPG_DMA_STATUS) &
+                 FPG_DMA_STATUS_BUSY);
+        wr32(c, FPG_REG_OFFSET(FPG_REG_ERROR), FPG_ERR_ALL);
+        wr32(c, FPG_RST_WDT_ALIVE, 1);
+        worst_mmio = MAX(worst_mmio, (g_get_monotonic_time() - t0) / 5);
+        n++;
+        g_usleep(20 * 1000);
+    }
+    g_test_message("%d rounds during the batch: slowest query-status %" PRId64
+                   " us, slowest register access %" PRId64 " us", n, worst_qmp,
+                   worst_mmio);
+    g_assert_cmpint(worst_qmp, <, 100 * 1000);
+    g_assert_cmpint(worst_mmio, <, 100 * 1000);
+    g_assert_cmpint(n, >=, 5);
+    /* the batch is still running; the reset command ends it at once */
+    g_assert(reg(c, FPG_REG_STATUS) & FPG_STATUS_ACTIVE);
+    start = g_get_monotonic_time();
+    wr32(c, FPG_RST_RESET, FPG_RESET_KEY);
+    g_assert_cmphex(rd32(c, FPG_RST_RESET), ==, FPG_RESET_ACK);
+    g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 1);
+    g_assert_cmpuint(reg(c, FPG_REG_STATUS) & FPG_STATUS_ACTIVE, ==, 0);
+    g_assert_cmphex(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS), ==, 0);
+    g_assert_cmpint(g_get_monotonic_time() - start, <, 100 * 1000);
+    g_assert_cmpint(qmp_status_us(c), <, 100 * 1000);
+    nop_works(c);
+    card_close(c);
+}
+
+/*
+ * Defect 12: unplug during the longest batch. Unrealize must neither wait
+ * for the batch nor leave the device half torn down: the unplug completes
+ * at once, the monitor answers, and the guest's memory is left alone.
+ */
+static void test_unplug_during_longest_batch(void)
+{
+    Card *c = card_open(",id=fp0");
+    gint64 t0;
+
+    start_longest_batch(c, 4096);
+    qtest_memset(c->qts, OUT_BUF, 0x5a, FPG_DMA_PERIOD_BYTES);
+    t0 = g_get_monotonic_time();
+    qpci_unplug_acpi_device_test(c->qts, "fp0", 4);
+    g_test_message("unplug took %" PRId64 " us",
+                   g_get_monotonic_time() - t0);
+    g_assert_cmpint(g_get_monotonic_time() - t0, <, 1000 * 1000);
+    g_assert_cmpint(qmp_status_us(c), <, 100 * 1000);
+    g_usleep(300 * 1000);
+    g_assert_cmphex(qtest_readl(c->qts, OUT_BUF), ==, 0x5a5a5a5a);
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_WR), ==, 0);
+    card_close(c);
+}
+
+/* Defect 11: an output buffer smaller than one DMA period is refused. */
+static void test_outbuf_limits(void)
+{
+    QTestState *qts = qtest_init("-L /usr/share/seabios -L /usr/share/qemu "
+                                 "-nodefaults -machine pc -m 256M");
+    QDict *r;
+
+    r = qtest_qmp(qts, "{'execute': 'device_add', 'arguments': {"
+                  "'driver': 'fpgray', 'id': 'small', 'outbuf': 1023}}");
+    g_assert(qdict_haskey(r, "error"));
+    qobject_unref(r);
+    r = qtest_qmp(qts, "{'execute': 'device_add', 'arguments': {"
+                  "'driver': 'fpgray', 'id': 'tiny', 'outbuf': 16}}");
+    g_assert(qdict_haskey(r, "error"));
+    qobject_unref(r);
+    r = qtest_qmp(qts, "{'execute': 'device_add', 'arguments': {"
+                  "'driver': 'fpgray', 'id': 'ok', 'outbuf': 1024}}");
+    g_assert(qdict_haskey(r, "return"));
+    qobject_unref(r);
+    qtest_quit(qts);
+}
+
+/*
+ * Defect 11: flow control for the smallest output buffers the device
+ * accepts (the schedule refuses them, a driver of its own may not): every
+ * descriptor of a 5000-block NOP posted at once, nothing overflows, every
+ * block comes back.
+ */
+static void test_flow_control_small_outbuf(void)
+{
+    static const char *const props[] = { ",outbuf=1024", ",outbuf=1500" };
+    const uint32_t n = 5000, periods = (n + 1 + 1023) / 1024;
+    uint32_t k, i, last = 0;
+
+    for (k = 0; k < ARRAY_SIZE(props); k++) {
+        Card *c = card_open(props[k]);
+        uint32_t *in = pattern(n + 1, 31), *out = g_malloc(periods * 1024 * 16);
+
+        in[0] = FPG_CMD(FPG_OP_NOP, n);
+        in[1] = in[2] = in[3] = 0;
+        dma_setup(c);
+        qtest_memset(c->qts, IN_BUF, 0, periods * FPG_DMA_PERIOD_BYTES);
+        qtest_bufwrite(c->qts, IN_BUF, in, (n + 1) * 16);
+        for (i = 0; i < periods; i++) {
+            put_desc(c, false, OUT_BUF + i * FPG_DMA_PERIOD_BYTES,
+                     FPG_DMA_PERIOD_BYTES, 0);
+            last = put_desc(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES,
+                            FPG_DMA_PERIOD_BYTES, 0);
+        }
+        ring(c, true, last); /* input first: an idle card answers empty words */
+        ring(c, false, last);
+        g_assert(wait_done(c, false, last) & FPG_DONE_VALID);
+        qtest_bufread(c->qts, OUT_BUF, out, n * 16);
+        g_assert_cmpint(memcmp(out, in + 4, n * 16), ==, 0);
+        g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+        g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+        g_free(in);
+        g_free(out);
+        card_close(c);
+    }
+}
+
+/* Defect 12: registers are 32 bits; other widths read all ones. */
+static void test_access_widths(void)
+{
+    Card *c = card_open(NULL);
+    uint32_t id = FPG_REG_OFFSET(FPG_REG_ID);
+
+    g_assert_cmphex(qpci_io_readb(c->dev, c->bar, id), ==, 0xff);
+    g_assert_cmphex(qpci_io_readw(c->dev, c->bar, id), ==, 0xffff);
+    g_assert_cmphex(qpci_io_readq(c->dev, c->bar, id), ==, UINT64_MAX);
+    g_assert_cmphex(rd32(c, id + 1), ==, 0xffffffff);   /* unaligned */
+    g_assert_cmphex(rd32(c, id), ==, FPG_ID_MAGIC);
+    /* and other widths are ignored on write: no reset, no watchdog */
+    qpci_io_writeb(c->dev, c->bar, FPG_RST_RESET, 0x21);
+    qpci_io_writew(c->dev, c->bar, FPG_RST_WDT_CTRL, 1);
+    qpci_io_writeq(c->dev, c->bar, FPG_RST_RESET, FPG_RESET_KEY);
+    wr32(c, FPG_RST_RESET + 2, FPG_RESET_KEY);
+    g_assert_cmpuint(reg(c, FPG_REG_RESETS), ==, 0);
+    g_assert_cmpuint(rd32(c, FPG_RST_WDT_CTRL), ==, 0);
+    card_close(c);
+}
+
+/* Defect 12: a reserved descriptor field set is a TABLE error. */
+static void test_reserved_desc_fields(void)
+{
+    Card *c = card_open(NULL);
+    struct fpg_dma_desc d;
+    uint32_t done, k;
+
+    for (k = 0; k < 3; k++) {
+        dma_setup(c);
+        memset(&d, 0, sizeof(d));
+        d.src_lo = (uint32_t)IN_BUF;
+        d.bytes = 1024;
+        d.ctrl = 7u << FPG_DESC_ID_SHIFT;
+        if (k < 2) {
+            d.rsvd[k] = 1;
+        } else {
+            d.ctrl |= 1u << 1; /* a reserved control bit */
+        }
+        qtest_writel(c->qts, TABLE_RD, 0);
+        qtest_memwrite(c->qts, TABLE_RD + 512, &d, sizeof(d));
+        wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_LAST_PTR, 0);
+        done = wait_done(c, true, 0);
+        g_assert_cmphex(done & ~FPG_DONE_ECODE_MASK, ==,
+                        FPG_DONE_VALID | FPG_DONE_ERROR | 7);
+        g_assert_cmpuint(done_code(done), ==, FPG_DMA_E_TABLE);
+        g_assert_cmphex(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS), ==,
+                        FPG_DMA_STATUS_ERROR |
+                        (FPG_DMA_E_TABLE << FPG_DMA_STATUS_ECODE_SHIFT));
+        g_assert_cmpuint(rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_COMPLETED), ==, 0);
+        wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+    }
+    wr32(c, FPG_REG_OFFSET(FPG_REG_ERROR), FPG_ERR_ALL);
+    nop_works(c);
+    card_close(c);
+}
+
+/*
+ * Defect 12: ABORT completes every queued descriptor with ABORTED. Three
+ * write descriptors wait for results whose input never comes.
+ */
+static void test_abort_reports_aborted(void)
+{
+    Card *c = card_open(NULL);
+    uint32_t *in = pattern(1023, 29), w[3], k, lost;
+
+    dma_setup(c);
+    /* a NOP of 5000 units with only 1023 of them sent */
+    in[0] = FPG_CMD(FPG_OP_NOP, 5000);
+    in[1] = in[2] = in[3] = 0;
+    qtest_memwrite(c->qts, IN_BUF, in, 1024 * 16);
+    g_free(in);
+    g_assert(wait_done(c, true, post(c, true, IN_BUF, 1024 * 16, 0)) &
+             FPG_DONE_VALID);
+    for (k = 0; k < 3; k++) {
+        w[k] = post(c, false, OUT_BUF + k * FPG_DMA_PERIOD_BYTES,
+                    FPG_DMA_PERIOD_BYTES, 0);
+    }
+    g_usleep(100 * 1000);
+    for (k = 0; k < 3; k++) {
+        g_assert_cmphex(qtest_readl(c->qts, TABLE_WR + 4 * w[k]), ==, 0);
+    }
+    g_assert(rd32(c, FPG_DMA_WR_OFFSET + FPG_DMA_STATUS) & FPG_DMA_STATUS_BUSY);
+    wr32(c, FPG_DMA_WR_OFFSET + FPG_DMA_CTRL,
+         FPG_DMA_CTRL_ABORT | FPG_DMA_CTRL_ENABLE);
+    for (k = 0; k < 3; k++) {
+        g_assert_cmphex(qtest_readl(c->qts, TABLE_WR + 4 * w[k]), ==,
+                        DONE_ABORTED(w[k]));
+    }
+    g_assert_cmphex(rd32(c, FPG_DMA_WR_OFFSET + FPG_DMA_STATUS), ==, 0);
+    lost = rd32(c, FPG_DMA_WR_OFFSET + FPG_DMA_COMPLETED);
+    g_assert_cmpuint(lost, ==, 0);
+    /* nothing queued: an abort reports nothing */
+    qtest_writel(c->qts, TABLE_WR, 0);
+    wr32(c, FPG_DMA_WR_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_WR), ==, 0);
+    wr32(c, FPG_RST_RESET, FPG_RESET_KEY);
+    nop_works(c);
     card_close(c);
 }
 
@@ -544,5 +1140,23 @@ int main(int argc, char **argv)
     qtest_add_func("/fpgray/fault/delay-and-corrupt", test_fault_delay_and_corrupt);
     qtest_add_func("/fpgray/fault/hang-and-watchdog", test_fault_hang_and_watchdog);
     qtest_add_func("/fpgray/watchdog-quiet", test_watchdog_quiet_when_healthy);
+    qtest_add_func("/fpgray/not-synthesized", test_not_synthesized);
+    qtest_add_func("/fpgray/batched-posting", test_batched_posting);
+    qtest_add_func("/fpgray/kdint-scene-batched", test_kdint_scene_batched);
+    qtest_add_func("/fpgray/issue11/abort-during-delay", test_abort_during_delay);
+    qtest_add_func("/fpgray/issue11/machine-reset-during-delay",
+                   test_machine_reset_during_delay);
+    qtest_add_func("/fpgray/issue11/mmio-during-longest-batch",
+                   test_mmio_during_longest_batch);
+    qtest_add_func("/fpgray/issue11/unplug-during-longest-batch",
+                   test_unplug_during_longest_batch);
+    qtest_add_func("/fpgray/issue11/outbuf-limits", test_outbuf_limits);
+    qtest_add_func("/fpgray/issue11/flow-control-small-outbuf",
+                   test_flow_control_small_outbuf);
+    qtest_add_func("/fpgray/issue11/access-widths", test_access_widths);
+    qtest_add_func("/fpgray/issue11/reserved-desc-fields",
+                   test_reserved_desc_fields);
+    qtest_add_func("/fpgray/issue11/abort-reports-aborted",
+                   test_abort_reports_aborted);
     return g_test_run();
 }

@@ -6,9 +6,26 @@
  * of emulator/core (all card behaviour lives there). The device is
  * specified in docs/device.md of the fpgray project.
  *
- * DMA and intersection work run on a worker thread: the big lock is taken
- * only around guest-memory accesses and interrupt updates, so a long batch
- * never stalls the vCPUs or the main loop.
+ * Threads and locks. Only the worker thread runs the card model: DMA,
+ * intersection and the application of register writes. Nothing that holds
+ * the BQL (MMIO, the watchdog timer, reset, unrealize) ever waits for it:
+ *
+ *   card_lock  held by the worker while it uses the card, which may be
+ *              seconds (a guest-chosen batch of rays). BQL holders only
+ *              ever try it (a PIO load while the worker is idle).
+ *   BQL        the worker takes it around each guest-memory access and
+ *              interrupt update, after card_lock.
+ *   lock       short: controller registers, the epoch, the queue of card
+ *              register writes and the register snapshot. Taken last.
+ *
+ * MMIO reads of card registers answer from a snapshot the worker publishes
+ * after each step; writes to card registers are queued for the worker and
+ * their visible effect (W1C, watchdog enable, the reset) applied to the
+ * snapshot at once. ABORT, a DMA error, a card reset, a machine reset and
+ * unplug bump the controller's epoch under the BQL; the worker checks the
+ * epoch under the BQL before every guest access and every change of the
+ * controller's state, so once they return no stale access can happen:
+ * work begun before them is dropped.
  *
  * SPDX-License-Identifier: MIT
  */
@@ -22,6 +39,7 @@
 #include "qemu/thread.h"
 #include "qemu/timer.h"
 #include "qapi/error.h"
+#include "block/aio.h"
 #include "hw/pci/pci.h"
 #include "hw/pci/msi.h"
 #include "hw/qdev-properties.h"
@@ -34,7 +52,19 @@
 OBJECT_DECLARE_SIMPLE_TYPE(FPGRayState, FPGRAY)
 
 #define FPGRAY_WDT_TICK_MS 100
+/* queued card register writes and PIO blocks while the worker is busy */
+#define FPGRAY_OPS 4096
+/* input fed to the card between two checks for an abort: at first (one
+ * ray), and the time one piece may take before the pieces get smaller */
+#define FPGRAY_FEED_BLOCKS 2
+#define FPGRAY_PIECE_NS (10 * 1000 * 1000)
+/* fault-delay-us above this is refused: nobody waits for hours */
+#define FPGRAY_MAX_DELAY_US (10 * 1000 * 1000)
+#define FPGRAY_NREGS (FPG_REG_LAST - FPG_REG_WORD_BASE + 1)
+#define REG_IDX(word) ((word) - FPG_REG_WORD_BASE)
 #define DESC_ID(dd) (((dd).ctrl & FPG_DESC_ID_MASK) >> FPG_DESC_ID_SHIFT)
+/* ctrl bits 15..1 are reserved */
+#define FPG_DESC_CTRL_RSVD (~(FPG_DESC_ID_MASK | FPG_DESC_IRQ))
 
 typedef struct FPGRayDma {
     uint64_t table;
@@ -46,34 +76,76 @@ typedef struct FPGRayDma {
     uint32_t completed;
     uint32_t blocks;
     uint32_t head;        /* next descriptor to run */
-    uint32_t queued;      /* descriptors rung, not yet run */
+    uint32_t queued;      /* descriptors rung, not yet completed */
+    uint64_t epoch;       /* bumped by aborts, errors, resets (BQL held) */
     /* the write controller's descriptor being filled */
     bool busy;
     struct fpg_dma_desc cur;
     uint32_t have;        /* blocks of cur already taken from the card */
 } FPGRayDma;
 
+/* A card register write, a PIO block or an error bit, for the worker. */
+typedef enum FPGRayOpKind {
+    FPGRAY_OP_MMIO,   /* fpg_card_mmio_write(offset, value) */
+    FPGRAY_OP_PIO,    /* a block stored through the data window */
+    FPGRAY_OP_RAISE,  /* fpg_card_raise_error(value): the DMA engine's */
+} FPGRayOpKind;
+
+typedef struct FPGRayOp {
+    FPGRayOpKind kind;
+    uint32_t offset, value;
+    struct fpg_block block;
+} FPGRayOp;
+
+/* The card registers as the guest sees them (published by the worker). */
+typedef struct FPGRaySnap {
+    uint32_t reg[FPGRAY_NREGS];
+    uint32_t wdt_ctrl;
+} FPGRaySnap;
+
 struct FPGRayState {
     PCIDevice pdev;
     MemoryRegion mmio;
 
-    QemuMutex lock;       /* the card and everything below */
-    QemuCond cond;        /* work for the worker */
+    QemuMutex card_lock;  /* the card model */
+    QemuMutex lock;       /* everything below unless noted */
+    QemuCond cond;        /* work for the worker; an abort during a delay */
     QemuThread worker;
-    bool stopping;
-    uint64_t epoch;       /* bumped by aborts and resets */
+    bool stopping;        /* unplugged (BQL held) */
 
     struct fpg_card *card;
+    uint32_t wdt_timeout_ms;
     FPGRayDma rd, wr;
     uint32_t irq_status, irq_mask;
-    uint32_t irq_raise;   /* bits to signal, collected under lock */
     QEMUTimer wdt_timer;
+
+    /* card register writes for the worker, in order */
+    FPGRayOp ops[FPGRAY_OPS];
+    uint32_t ops_head, ops_n;
+    uint64_t ops_gen;     /* bumped by every guest write to card state */
+    uint32_t ops_dropped; /* queue full: reported as ERROR.OVERFLOW */
+    uint32_t pend_resets; /* commanded resets not yet applied to the card */
+    bool pend_power;      /* machine reset not yet applied */
+    bool tick_pending;
+    uint64_t tick_ns;
+
+    FPGRaySnap snap;
+    uint32_t rays_hi_latch;
+    bool reset_ack;
+    /* PIO staging of the data window (section 2 of the data sheet) */
+    struct fpg_block pio_in, pio_out;
+    bool pio_out_valid;
 
     /* fault injection, armed by properties; a reset disarms the one-shots */
     bool hang_armed;
     bool hung;
     uint32_t drop_irqs;
     bool corrupt_armed;
+
+    /* worker only */
+    bool applying_reset;  /* the reset hook is for a reset we applied */
+    uint64_t applied_gen; /* the guest's card writes the card reflects */
+    uint32_t feed_blocks;
 
     /* properties */
     uint32_t prop_functions;
@@ -85,17 +157,27 @@ struct FPGRayState {
     uint32_t prop_drop_irqs;
     bool prop_corrupt;
 
-    /* one period each: a write descriptor may wait half-filled while
-     * read descriptors bring the input it needs */
+    /* worker only: one period each; a write descriptor may wait
+     * half-filled while read descriptors bring the input it needs */
     uint8_t rd_buf[FPG_DMA_PERIOD_BYTES];
     uint8_t wr_buf[FPG_DMA_PERIOD_BYTES];
+
+#ifdef CONFIG_FUZZ
+    QLIST_ENTRY(FPGRayState) next;
+#endif
 };
+
+static void fpgray_start_worker(FPGRayState *s);
+static void fpgray_push_op(FPGRayState *s, const FPGRayOp *op);
+static void fpgray_reap(void *opaque);
+static void fpgray_publish(FPGRayState *s, bool finish);
+static void fpgray_apply_ops(FPGRayState *s);
 
 /* ------------------------------------------------------------------ */
 /* interrupts                                                          */
 /* ------------------------------------------------------------------ */
 
-/* Called with the BQL held. */
+/* Called with the BQL and the lock held. */
 static void fpgray_update_irq(FPGRayState *s, uint32_t new_bits)
 {
     PCIDevice *pdev = &s->pdev;
@@ -123,105 +205,143 @@ static void fpgray_update_irq(FPGRayState *s, uint32_t new_bits)
 /* DMA controllers                                                     */
 /* ------------------------------------------------------------------ */
 
-static void fpgray_dma_abort(FPGRayState *s, FPGRayDma *d)
+static bool is_rd(FPGRayState *s, FPGRayDma *d)
 {
+    return d == &s->rd;
+}
+
+static uint64_t done_addr(FPGRayDma *d, uint32_t i)
+{
+    return d->table + offsetof(struct fpg_dma_table, done) + (uint64_t)i * 4;
+}
+
+static uint64_t desc_addr(FPGRayDma *d, uint32_t i)
+{
+    return d->table + offsetof(struct fpg_dma_table, desc) +
+           (uint64_t)i * sizeof(struct fpg_dma_desc);
+}
+
+static void write_done(FPGRayState *s, FPGRayDma *d, uint32_t i, uint32_t w)
+{
+    uint32_t le = cpu_to_le32(w);
+
+    pci_dma_write(&s->pdev, done_addr(d, i), &le, 4);
+}
+
+/*
+ * Drop everything queued. With `report`, every dropped descriptor gets its
+ * done word with the code ABORTED, so a driver waiting on any of them
+ * learns at once. Called with the BQL and the lock held; bumps the epoch,
+ * which voids the worker's work in progress.
+ */
+static void fpgray_dma_abort(FPGRayState *s, FPGRayDma *d, bool report)
+{
+    uint32_t k;
+
+    if (report && d->size && !(d->status & FPG_DMA_STATUS_ERROR)) {
+        for (k = 0; k < d->queued && k < d->size; k++) {
+            uint32_t i = (d->head + k) % d->size;
+            uint32_t ctrl = 0;
+
+            if (k == 0 && d->busy) {
+                ctrl = d->cur.ctrl;
+            } else if (pci_dma_read(&s->pdev, desc_addr(d, i) +
+                                    offsetof(struct fpg_dma_desc, ctrl),
+                                    &ctrl, 4) != MEMTX_OK) {
+                break;
+            } else {
+                ctrl = le32_to_cpu(ctrl);
+            }
+            write_done(s, d, i, FPG_DONE_VALID | FPG_DONE_ERROR |
+                       (FPG_DMA_E_ABORTED << FPG_DONE_ECODE_SHIFT) |
+                       ((ctrl & FPG_DESC_ID_MASK) >> FPG_DESC_ID_SHIFT));
+        }
+    }
     d->queued = 0;
     d->head = 0;
     d->busy = false;
     d->have = 0;
     d->status = 0;
     d->err_addr = 0;
-}
-
-/* The card reset itself (command or watchdog): abort both controllers. */
-static void fpgray_card_reset_hook(void *opaque, int by_watchdog)
-{
-    FPGRayState *s = opaque;
-
-    fpgray_dma_abort(s, &s->rd);
-    fpgray_dma_abort(s, &s->wr);
-    s->epoch++;
-    s->hung = false;
-    s->hang_armed = false;
-    s->corrupt_armed = false;
-    if (by_watchdog) {
-        s->irq_raise |= FPG_IRQ_WATCHDOG;
-    }
+    d->epoch++;
+    qemu_cond_broadcast(&s->cond);
 }
 
 /*
- * Halt the controller on an error: record it, complete the head
- * descriptor with the error code (best effort: the table itself may be
- * what failed) and raise the error interrupt. Called with the lock held.
+ * Halt the controller on an error: record it, complete the head descriptor
+ * with the error code (unless the table itself is what failed) and raise
+ * the error interrupt. Called with the BQL and the lock held; what the
+ * worker was doing on this controller is void.
  */
-static bool fpgray_guest_rw(FPGRayState *s, uint64_t addr, void *buf,
-                            uint32_t len, bool write, MemTxResult *res);
-
 static void fpgray_dma_fail(FPGRayState *s, FPGRayDma *d, uint32_t code,
-                            uint64_t addr, uint32_t irq, uint32_t id)
+                            uint64_t addr, uint32_t id, bool report)
 {
-    uint32_t done = cpu_to_le32(FPG_DONE_VALID | FPG_DONE_ERROR |
-                                (code << FPG_DONE_ECODE_SHIFT) | id);
-    uint64_t at = d->table + (uint64_t)d->head * 4;
-    MemTxResult r;
+    FPGRayOp op = { .kind = FPGRAY_OP_RAISE, .value = FPG_ERR_DMA };
 
     d->status = FPG_DMA_STATUS_ERROR | (code << FPG_DMA_STATUS_ECODE_SHIFT);
     d->err_addr = addr;
     d->busy = false;
     d->queued = 0;
-    fpg_card_raise_error(s->card, FPG_ERR_DMA);
-    s->irq_raise |= irq;
-    if (code != FPG_DMA_E_TABLE && d->size) {
-        fpgray_guest_rw(s, at, &done, 4, true, &r);
+    d->epoch++;
+    /* FPGRayIF's ERROR.DMA: visible at once, the card gets it in order */
+    s->snap.reg[REG_IDX(FPG_REG_ERROR)] |= FPG_ERR_DMA;
+    fpgray_push_op(s, &op);
+    if (report) {
+        write_done(s, d, d->head, FPG_DONE_VALID | FPG_DONE_ERROR |
+                   (code << FPG_DONE_ECODE_SHIFT) | id);
     }
-}
-
-static bool window_range_ok(uint64_t off, uint32_t bytes)
-{
-    return off < FPG_WINDOW_SIZE && bytes <= FPG_WINDOW_SIZE - off;
-}
-
-static bool desc_ok(const struct fpg_dma_desc *dd)
-{
-    return dd->bytes >= 16 && dd->bytes <= FPG_DMA_PERIOD_BYTES &&
-           !(dd->bytes % 16) && !dd->rsvd[0] && !dd->rsvd[1];
+    fpgray_update_irq(s, is_rd(s, d) ? FPG_IRQ_RD_ERROR : FPG_IRQ_WR_ERROR);
 }
 
 /*
- * Guest-memory access for the worker: drop the device lock, take the BQL.
- * Returns false if an abort or reset happened meanwhile (the work is void).
+ * The worker enters a section where it may touch guest memory: BQL, then
+ * lock. False (and nothing held) if an abort, error, reset or unplug
+ * happened on the controller since `epoch`: the work is void and must not
+ * touch the guest.
  */
-static bool fpgray_guest_rw(FPGRayState *s, uint64_t addr, void *buf,
-                            uint32_t len, bool write, MemTxResult *res)
+static bool fpgray_enter(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
 {
-    /* the device lock is dropped: never hold it while taking the BQL */
-    uint64_t epoch = s->epoch;
-
-    qemu_mutex_unlock(&s->lock);
     qemu_mutex_lock_iothread();
-    if (write) {
-        *res = pci_dma_write(&s->pdev, addr, buf, len);
-    } else {
-        *res = pci_dma_read(&s->pdev, addr, buf, len);
-    }
-    qemu_mutex_unlock_iothread();
     qemu_mutex_lock(&s->lock);
-    return epoch == s->epoch;
+    if (s->stopping || d->epoch != epoch) {
+        qemu_mutex_unlock(&s->lock);
+        qemu_mutex_unlock_iothread();
+        return false;
+    }
+    return true;
 }
 
+static void fpgray_leave(FPGRayState *s)
+{
+    qemu_mutex_unlock(&s->lock);
+    qemu_mutex_unlock_iothread();
+}
+
+static bool fpgray_stale(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
+{
+    bool stale;
+
+    qemu_mutex_lock(&s->lock);
+    stale = s->stopping || d->epoch != epoch || s->pend_resets ||
+            s->pend_power;
+    qemu_mutex_unlock(&s->lock);
+    return stale;
+}
+
+/*
+ * Fetch and check the head descriptor. In an enter()ed section; false if
+ * the controller halted.
+ */
 static bool fpgray_fetch_desc(FPGRayState *s, FPGRayDma *d,
                               struct fpg_dma_desc *dd)
 {
-    uint64_t at = d->table + offsetof(struct fpg_dma_table, desc) +
-                  (uint64_t)d->head * sizeof(*dd);
-    MemTxResult r;
+    uint64_t at = desc_addr(d, d->head);
+    uint64_t host, win;
 
-    if (!fpgray_guest_rw(s, at, dd, sizeof(*dd), false, &r)) {
-        return false;
-    }
-    if (r != MEMTX_OK) {
-        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at,
-                        d == &s->rd ? FPG_IRQ_RD_ERROR : FPG_IRQ_WR_ERROR, 0);
+    if (pci_dma_read(&s->pdev, at, dd, sizeof(*dd)) != MEMTX_OK) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor table at 0x%"
+                      PRIx64 " not readable\n", at);
+        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, 0, false);
         return false;
     }
     dd->src_lo = le32_to_cpu(dd->src_lo);
@@ -230,160 +350,374 @@ static bool fpgray_fetch_desc(FPGRayState *s, FPGRayDma *d,
     dd->dst_hi = le32_to_cpu(dd->dst_hi);
     dd->bytes = le32_to_cpu(dd->bytes);
     dd->ctrl = le32_to_cpu(dd->ctrl);
+    dd->rsvd[0] = le32_to_cpu(dd->rsvd[0]);
+    dd->rsvd[1] = le32_to_cpu(dd->rsvd[1]);
+    if (is_rd(s, d)) {
+        host = ((uint64_t)dd->src_hi << 32) | dd->src_lo;
+        win = ((uint64_t)dd->dst_hi << 32) | dd->dst_lo;
+    } else {
+        host = ((uint64_t)dd->dst_hi << 32) | dd->dst_lo;
+        win = ((uint64_t)dd->src_hi << 32) | dd->src_lo;
+    }
+    if (dd->rsvd[0] || dd->rsvd[1] || (dd->ctrl & FPG_DESC_CTRL_RSVD)) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: reserved "
+                      "field set\n", d->head);
+        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, DESC_ID(*dd), true);
+        return false;
+    }
+    if (dd->bytes < 16 || dd->bytes > FPG_DMA_PERIOD_BYTES ||
+        dd->bytes % 16) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: length %u\n",
+                      d->head, dd->bytes);
+        fpgray_dma_fail(s, d, FPG_DMA_E_LENGTH, host, DESC_ID(*dd), true);
+        return false;
+    }
+    if (win >= FPG_WINDOW_SIZE || dd->bytes > FPG_WINDOW_SIZE - win) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: window "
+                      "offset 0x%" PRIx64 " +%u\n", d->head, win, dd->bytes);
+        fpgray_dma_fail(s, d, FPG_DMA_E_WINDOW, win, DESC_ID(*dd), true);
+        return false;
+    }
     return true;
 }
 
-/* Write the done word of the head descriptor and move on. */
+/* fault-delay-us: wait before completing, unless the work becomes void. */
+static void fpgray_fault_delay(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
+{
+    int64_t end;
+
+    if (!s->prop_delay_us) {
+        return;
+    }
+    end = qemu_clock_get_us(QEMU_CLOCK_REALTIME) + s->prop_delay_us;
+    qemu_mutex_lock(&s->lock);
+    for (;;) {
+        int64_t left = end - qemu_clock_get_us(QEMU_CLOCK_REALTIME);
+
+        if (left <= 0 || s->stopping || d->epoch != epoch) {
+            break;
+        }
+        qemu_cond_timedwait(&s->cond, &s->lock, (left + 999) / 1000);
+    }
+    qemu_mutex_unlock(&s->lock);
+}
+
+/*
+ * Write the head descriptor's done word and move on; in an enter()ed
+ * section. The controller state changes only here, after the check of the
+ * epoch: an aborted descriptor never completes.
+ */
 static void fpgray_complete(FPGRayState *s, FPGRayDma *d,
                             const struct fpg_dma_desc *dd, uint32_t blocks)
 {
-    uint64_t at = d->table + (uint64_t)d->head * 4;
-    uint32_t done = cpu_to_le32(FPG_DONE_VALID |
-                                ((dd->ctrl & FPG_DESC_ID_MASK) >> FPG_DESC_ID_SHIFT));
-    uint32_t irq = d == &s->rd ? FPG_IRQ_RD_DONE : FPG_IRQ_WR_DONE;
-    MemTxResult r;
+    uint32_t le = cpu_to_le32(FPG_DONE_VALID | DESC_ID(*dd));
+    uint64_t at = done_addr(d, d->head);
 
-    if (s->prop_delay_us) {
-        qemu_mutex_unlock(&s->lock);
-        g_usleep(s->prop_delay_us);
-        qemu_mutex_lock(&s->lock);
-    }
-    if (!fpgray_guest_rw(s, at, &done, 4, true, &r)) {
-        return;
-    }
-    if (r != MEMTX_OK) {
-        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at,
-                        d == &s->rd ? FPG_IRQ_RD_ERROR : FPG_IRQ_WR_ERROR, 0);
+    if (pci_dma_write(&s->pdev, at, &le, 4) != MEMTX_OK) {
+        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, 0, false);
         return;
     }
     d->completed++;
     d->blocks += blocks;
-    d->head = (d->head + 1) % d->size;
+    d->head = (d->head + 1) % d->size; /* size cannot change while queued */
     d->queued--;
     d->busy = false;
     d->have = 0;
     if (dd->ctrl & FPG_DESC_IRQ) {
-        s->irq_raise |= irq;
+        fpgray_update_irq(s, is_rd(s, d) ? FPG_IRQ_RD_DONE : FPG_IRQ_WR_DONE);
     }
 }
 
-/* One host-to-card descriptor. Called with the lock held. */
+/*
+ * Give the card input in pieces, finishing the rays of each piece before
+ * the next, so an abort, reset or unplug waits for one piece at most. The
+ * piece adapts to what the rays cost: it starts at one ray and doubles
+ * while they are cheap, up to a period, and halves down to one ray when a
+ * guest chose rays that take the 2^22-step limit. Input of other commands
+ * goes in whole. With card_lock held. False if the work became void.
+ */
+static bool fpgray_feed(FPGRayState *s, uint64_t epoch,
+                        const struct fpg_block *b, size_t n)
+{
+    size_t at = 0;
+
+    while (at < n) {
+        uint32_t op = (fpg_card_read_register(s->card, FPG_REG_STATUS) &
+                       FPG_STATUS_OPCODE_MASK) >> FPG_STATUS_OPCODE_SHIFT;
+        bool rays = op == FPG_OP_KDINT || op == FPG_OP_KDINTB ||
+                    op == FPG_OP_KDOCC || at == 0;
+        size_t k = rays ? MIN(n - at, s->feed_blocks) : n - at;
+        int64_t t0 = get_clock();
+        int64_t took;
+
+        fpg_card_write(s->card, b + at, k);
+        at += k;
+        /* the registers the guest reads follow a long descriptor piece by
+         * piece: first as the rays start (STATUS.PENDING), then once they
+         * are finished; its register writes take effect in between */
+        fpgray_publish(s, false);
+        fpg_card_read_register(s->card, FPG_REG_FINISHED);
+        took = get_clock() - t0;
+        if (!rays) {
+            /* nothing that takes long: the whole descriptor at once */
+        } else if (took > FPGRAY_PIECE_NS && s->feed_blocks > 2) {
+            s->feed_blocks /= 2;
+        } else if (took < FPGRAY_PIECE_NS / 10 &&
+                   s->feed_blocks < FPG_DMA_PERIOD_BLOCKS) {
+            s->feed_blocks *= 2;
+        }
+        qemu_mutex_lock(&s->lock);
+        fpgray_apply_ops(s);
+        qemu_mutex_unlock(&s->lock);
+        fpgray_publish(s, true);
+        if (fpgray_stale(s, &s->rd, epoch)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* One host-to-card descriptor. With card_lock held. */
 static bool fpgray_run_rd(FPGRayState *s)
 {
     FPGRayDma *d = &s->rd;
     struct fpg_dma_desc dd;
-    uint64_t src, win;
-    MemTxResult r;
+    uint64_t epoch, src;
 
-    if (!fpgray_fetch_desc(s, d, &dd)) {
+    qemu_mutex_lock(&s->lock);
+    epoch = d->epoch;
+    qemu_mutex_unlock(&s->lock);
+    if (!fpgray_enter(s, d, epoch)) {
+        return true;
+    }
+    if (!d->queued || (d->status & FPG_DMA_STATUS_ERROR) ||
+        !fpgray_fetch_desc(s, d, &dd)) {
+        fpgray_leave(s);
         return true;
     }
     src = ((uint64_t)dd.src_hi << 32) | dd.src_lo;
-    win = ((uint64_t)dd.dst_hi << 32) | dd.dst_lo;
-    if (!desc_ok(&dd)) {
-        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: bad read descriptor %u\n",
-                      d->head);
-        fpgray_dma_fail(s, d, FPG_DMA_E_LENGTH, src, FPG_IRQ_RD_ERROR,
-                        DESC_ID(dd));
-        return true;
-    }
-    if (!window_range_ok(win, dd.bytes)) {
-        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: read descriptor %u targets "
-                      "window offset 0x%" PRIx64 " +%u\n", d->head, win,
-                      dd.bytes);
-        fpgray_dma_fail(s, d, FPG_DMA_E_WINDOW, win, FPG_IRQ_RD_ERROR,
-                        DESC_ID(dd));
-        return true;
-    }
-    if (!fpgray_guest_rw(s, src, s->rd_buf, dd.bytes, false, &r)) {
-        return true;
-    }
-    if (r != MEMTX_OK) {
+    if (pci_dma_read(&s->pdev, src, s->rd_buf, dd.bytes) != MEMTX_OK) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: read descriptor %u: host "
                       "address 0x%" PRIx64 " not readable\n", d->head, src);
-        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, src, FPG_IRQ_RD_ERROR,
-                        DESC_ID(dd));
+        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, src, DESC_ID(dd), true);
+        fpgray_leave(s);
         return true;
     }
-    fpg_card_write(s->card, (const struct fpg_block *)s->rd_buf, dd.bytes / 16);
-    fpgray_complete(s, d, &dd, dd.bytes / 16);
+    fpgray_leave(s);
+
+    if (!fpgray_feed(s, epoch, (const struct fpg_block *)s->rd_buf,
+                     dd.bytes / 16)) {
+        return true;
+    }
+    fpgray_fault_delay(s, d, epoch);
+    if (fpgray_enter(s, d, epoch)) {
+        fpgray_complete(s, d, &dd, dd.bytes / 16);
+        fpgray_leave(s);
+    }
     return true;
 }
 
 /*
  * Fill the card-to-host descriptor at the head as far as the card has
- * results. Returns true if it made progress.
+ * results. With card_lock held. Returns true if it made progress.
  */
 static bool fpgray_run_wr(FPGRayState *s)
 {
     FPGRayDma *d = &s->wr;
-    uint64_t dst, win;
-    size_t got, need;
-    MemTxResult r;
+    struct fpg_dma_desc dd;
+    uint64_t epoch, dst;
+    uint32_t need, have;
+    size_t got;
 
+    qemu_mutex_lock(&s->lock);
+    epoch = d->epoch;
     if (!d->busy) {
-        if (!fpgray_fetch_desc(s, d, &d->cur)) {
+        qemu_mutex_unlock(&s->lock);
+        if (!fpgray_enter(s, d, epoch)) {
             return true;
         }
-        dst = ((uint64_t)d->cur.dst_hi << 32) | d->cur.dst_lo;
-        win = ((uint64_t)d->cur.src_hi << 32) | d->cur.src_lo;
-        if (!desc_ok(&d->cur)) {
-            qemu_log_mask(LOG_GUEST_ERROR, "fpgray: bad write descriptor %u\n",
-                          d->head);
-            fpgray_dma_fail(s, d, FPG_DMA_E_LENGTH, dst, FPG_IRQ_WR_ERROR,
-                            DESC_ID(d->cur));
-            return true;
-        }
-        if (!window_range_ok(win, d->cur.bytes)) {
-            qemu_log_mask(LOG_GUEST_ERROR, "fpgray: write descriptor %u reads "
-                          "window offset 0x%" PRIx64 "\n", d->head, win);
-            fpgray_dma_fail(s, d, FPG_DMA_E_WINDOW, win, FPG_IRQ_WR_ERROR,
-                            DESC_ID(d->cur));
+        if (!d->queued || (d->status & FPG_DMA_STATUS_ERROR) ||
+            !fpgray_fetch_desc(s, d, &d->cur)) {
+            fpgray_leave(s);
             return true;
         }
         d->busy = true;
         d->have = 0;
+        qemu_mutex_unlock_iothread();
     }
-    need = d->cur.bytes / 16;
-    got = fpg_card_read(s->card, (struct fpg_block *)s->wr_buf + d->have,
-                        need - d->have);
-    d->have += got;
-    if (d->have < need) {
-        return got > 0; /* the rest waits for input */
+    dd = d->cur;
+    have = d->have;
+    qemu_mutex_unlock(&s->lock);
+
+    need = dd.bytes / 16;
+    got = fpg_card_read(s->card, (struct fpg_block *)s->wr_buf + have,
+                        need - have);
+    qemu_mutex_lock(&s->lock);
+    if (d->epoch != epoch) {
+        qemu_mutex_unlock(&s->lock);
+        return true;
     }
-    if (s->corrupt_armed) {
+    d->have = have = have + got;
+    if (have == need && s->corrupt_armed) {
         s->corrupt_armed = false;
         s->wr_buf[0] ^= 0xff;
     }
-    dst = ((uint64_t)d->cur.dst_hi << 32) | d->cur.dst_lo;
-    if (!fpgray_guest_rw(s, dst, s->wr_buf, d->cur.bytes, true, &r)) {
+    qemu_mutex_unlock(&s->lock);
+    if (have < need) {
+        return got > 0; /* the rest waits for input */
+    }
+
+    dst = ((uint64_t)dd.dst_hi << 32) | dd.dst_lo;
+    if (!fpgray_enter(s, d, epoch)) {
         return true;
     }
-    if (r != MEMTX_OK) {
+    if (pci_dma_write(&s->pdev, dst, s->wr_buf, dd.bytes) != MEMTX_OK) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: write descriptor %u: host "
                       "address 0x%" PRIx64 " not writable\n", d->head, dst);
-        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, dst, FPG_IRQ_WR_ERROR,
-                        DESC_ID(d->cur));
+        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, dst, DESC_ID(dd), true);
+        fpgray_leave(s);
         return true;
     }
-    fpgray_complete(s, d, &d->cur, need);
+    fpgray_leave(s);
+    fpgray_fault_delay(s, d, epoch);
+    if (fpgray_enter(s, d, epoch)) {
+        fpgray_complete(s, d, &dd, need);
+        fpgray_leave(s);
+    }
     return true;
 }
 
-/* Raise what the worker collected; called without the device lock. */
-static void fpgray_flush_irqs(FPGRayState *s)
+/* ------------------------------------------------------------------ */
+/* card registers: the worker's side                                   */
+/* ------------------------------------------------------------------ */
+
+/*
+ * Read every register of the card; with card_lock held. Reading FINISHED
+ * finishes the rays in flight: without `finish` it keeps the value it had.
+ */
+static void fpgray_snap_take(FPGRayState *s, FPGRaySnap *sn, bool finish)
 {
-    uint32_t bits;
+    uint32_t i;
+
+    for (i = 0; i < FPGRAY_NREGS; i++) {
+        if (i == REG_IDX(FPG_REG_FINISHED) && !finish) {
+            continue;
+        }
+        sn->reg[i] = fpg_card_read_register(s->card, FPG_REG_WORD_BASE + i);
+    }
+    sn->wdt_ctrl = fpg_card_mmio_read(s->card, FPG_RST_WDT_CTRL);
+}
+
+/* Publish the card's registers unless the guest wrote card state the card
+ * has not seen yet (the snapshot would undo the write's visible effect). */
+static void fpgray_publish(FPGRayState *s, bool finish)
+{
+    FPGRaySnap sn;
 
     qemu_mutex_lock(&s->lock);
-    bits = s->irq_raise;
-    s->irq_raise = 0;
+    sn = s->snap;
     qemu_mutex_unlock(&s->lock);
-    if (bits) {
-        qemu_mutex_lock_iothread();
-        fpgray_update_irq(s, bits);
-        qemu_mutex_unlock_iothread();
+    fpgray_snap_take(s, &sn, finish);
+    qemu_mutex_lock(&s->lock);
+    if (s->ops_gen == s->applied_gen && !s->ops_n && !s->pend_resets &&
+        !s->pend_power) {
+        s->snap = sn;
     }
+    qemu_mutex_unlock(&s->lock);
+}
+
+/* The card reset itself (command, watchdog or power cycle). */
+static void fpgray_card_reset_hook(void *opaque, int by_watchdog)
+{
+    FPGRayState *s = opaque;
+
+    if (s->applying_reset) {
+        return; /* the MMIO handler already aborted the engine */
+    }
+    /* the watchdog, from the worker's tick: abort as a commanded reset
+     * would, under the BQL (it bumps the epoch) */
+    qemu_mutex_lock_iothread();
+    qemu_mutex_lock(&s->lock);
+    if (!s->stopping) {
+        fpgray_dma_abort(s, &s->rd, true);
+        fpgray_dma_abort(s, &s->wr, true);
+        s->hung = false;
+        s->hang_armed = false;
+        s->corrupt_armed = false;
+        if (by_watchdog) {
+            fpgray_update_irq(s, FPG_IRQ_WATCHDOG);
+        }
+    }
+    qemu_mutex_unlock(&s->lock);
+    qemu_mutex_unlock_iothread();
+}
+
+/*
+ * Apply what the guest wrote to card state, in order. Called with
+ * card_lock and the lock held; drops the lock while the card works.
+ */
+static void fpgray_apply_ops(FPGRayState *s)
+{
+    FPGRayOp batch[64];
+
+    for (;;) {
+        bool power = s->pend_power, tick = s->tick_pending;
+        uint32_t resets = s->pend_resets, dropped = s->ops_dropped;
+        uint32_t n = MIN(s->ops_n, ARRAY_SIZE(batch)), i;
+        uint64_t gen = s->ops_gen, now = s->tick_ns;
+
+        if (!power && !tick && !resets && !dropped && !n) {
+            s->applied_gen = gen;
+            return;
+        }
+        for (i = 0; i < n; i++) {
+            batch[i] = s->ops[(s->ops_head + i) % FPGRAY_OPS];
+        }
+        s->ops_head = (s->ops_head + n) % FPGRAY_OPS;
+        s->ops_n -= n;
+        s->pend_power = false;
+        s->pend_resets = 0;
+        s->ops_dropped = 0;
+        s->tick_pending = false;
+        qemu_mutex_unlock(&s->lock);
+
+        s->applying_reset = true;
+        if (power) {
+            fpg_card_power_cycle(s->card);
+        }
+        for (; resets; resets--) {
+            fpg_card_mmio_write(s->card, FPG_RST_RESET, FPG_RESET_KEY);
+            /* the device answers the acknowledge itself */
+            fpg_card_mmio_read(s->card, FPG_RST_RESET);
+        }
+        s->applying_reset = false;
+        if (dropped) {
+            fpg_card_raise_error(s->card, FPG_ERR_OVERFLOW);
+        }
+        for (i = 0; i < n; i++) {
+            switch (batch[i].kind) {
+            case FPGRAY_OP_PIO:
+                fpg_card_write(s->card, &batch[i].block, 1);
+                break;
+            case FPGRAY_OP_RAISE:
+                fpg_card_raise_error(s->card, batch[i].value);
+                break;
+            default:
+                fpg_card_mmio_write(s->card, batch[i].offset, batch[i].value);
+                break;
+            }
+        }
+        if (tick) {
+            fpg_card_tick(s->card, now);
+        }
+        qemu_mutex_lock(&s->lock);
+    }
+}
+
+static bool fpgray_has_ops(FPGRayState *s)
+{
+    return s->ops_n || s->pend_resets || s->pend_power || s->tick_pending ||
+           s->ops_dropped;
 }
 
 static void *fpgray_worker(void *opaque)
@@ -391,45 +725,221 @@ static void *fpgray_worker(void *opaque)
     FPGRayState *s = opaque;
 
     rcu_register_thread();
+    qemu_mutex_lock(&s->card_lock);
     qemu_mutex_lock(&s->lock);
     while (!s->stopping) {
-        bool progress = false;
+        bool progress = false, rd_ok, wr_ok;
 
+        fpgray_apply_ops(s);
         if (s->hang_armed && (s->rd.queued || s->wr.queued)) {
             /* fault injection: the card hangs on its next transfer */
             s->hung = true;
             fpg_card_set_stalled(s->card, 1);
         }
-        if (!s->hung) {
-            bool rd_ok = s->rd.queued && !(s->rd.status & FPG_DMA_STATUS_ERROR);
+        rd_ok = !s->hung && s->rd.queued &&
+                !(s->rd.status & FPG_DMA_STATUS_ERROR);
+        wr_ok = !s->hung && s->wr.queued &&
+                !(s->wr.status & FPG_DMA_STATUS_ERROR);
+        qemu_mutex_unlock(&s->lock);
 
-            /* flow control, as the card's bus would apply it: no new input
-             * while the output buffer cannot take another period and the
-             * host has a write descriptor waiting to drain it */
-            if (rd_ok && s->wr.queued &&
-                fpg_card_read_register(s->card, FPG_REG_FINISHED) +
-                FPG_DMA_PERIOD_BLOCKS > s->prop_outbuf) {
-                rd_ok = false;
-            }
-            if (rd_ok) {
-                progress |= fpgray_run_rd(s);
-            }
-            if (s->wr.queued && !(s->wr.status & FPG_DMA_STATUS_ERROR)) {
-                progress |= fpgray_run_wr(s);
-            }
+        /* flow control, as the card's bus would apply it (backpressure):
+         * no new input while the output buffer cannot take another
+         * period's results; the host drains it with write descriptors or
+         * PIO loads. Realize guarantees outbuf >= one period, so an empty
+         * buffer always takes input. */
+        if (rd_ok &&
+            fpg_card_read_register(s->card, FPG_REG_FINISHED) +
+            FPG_DMA_PERIOD_BLOCKS > s->prop_outbuf) {
+            rd_ok = false;
         }
-        if (s->irq_raise) {
-            qemu_mutex_unlock(&s->lock);
-            fpgray_flush_irqs(s);
-            qemu_mutex_lock(&s->lock);
+        if (rd_ok) {
+            progress |= fpgray_run_rd(s);
         }
-        if (!progress && !s->stopping) {
+        if (wr_ok) {
+            progress |= fpgray_run_wr(s);
+        }
+        fpgray_publish(s, true);
+
+        qemu_mutex_lock(&s->lock);
+        if (!progress && !s->stopping && !fpgray_has_ops(s)) {
+            /* idle: nothing in flight in the card, a PIO load may use it */
+            qemu_mutex_unlock(&s->card_lock);
             qemu_cond_wait(&s->cond, &s->lock);
+            qemu_mutex_unlock(&s->lock);
+            qemu_mutex_lock(&s->card_lock);
+            qemu_mutex_lock(&s->lock);
         }
     }
     qemu_mutex_unlock(&s->lock);
+    qemu_mutex_unlock(&s->card_lock);
     rcu_unregister_thread();
+    /* unplugged: the main loop joins us and frees the card */
+    aio_bh_schedule_oneshot(qemu_get_aio_context(), fpgray_reap, s);
     return NULL;
+}
+
+/* ------------------------------------------------------------------ */
+/* card registers: the guest's side (BQL and lock held)                */
+/* ------------------------------------------------------------------ */
+
+static void fpgray_push_op(FPGRayState *s, const FPGRayOp *op)
+{
+    s->ops_gen++;
+    if (s->ops_n == FPGRAY_OPS) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: %u card writes pending: "
+                      "write dropped\n", FPGRAY_OPS);
+        s->ops_dropped++;
+    } else {
+        s->ops[(s->ops_head + s->ops_n) % FPGRAY_OPS] = *op;
+        s->ops_n++;
+    }
+    qemu_cond_broadcast(&s->cond);
+}
+
+/* What a reset leaves in the registers (the worker confirms it later). */
+static void fpgray_snap_reset(FPGRayState *s, bool power)
+{
+    uint32_t *r = s->snap.reg, i;
+
+    r[REG_IDX(FPG_REG_FINISHED)] = 0;
+    r[REG_IDX(FPG_REG_RESETS)] = power ? 0 : r[REG_IDX(FPG_REG_RESETS)] + 1;
+    r[REG_IDX(FPG_REG_ERROR)] = 0;
+    r[REG_IDX(FPG_REG_UNITS_LEFT)] = 0;
+    r[REG_IDX(FPG_REG_RAYS_LO)] = r[REG_IDX(FPG_REG_RAYS_HI)] = 0;
+    r[REG_IDX(FPG_REG_SCENES)] = 0;
+    for (i = 0; i < FPG_ERRCNT_COUNT; i++) {
+        r[REG_IDX(FPG_REG_ERRCNT_BASE) + i] = 0;
+    }
+    if (power) {
+        s->snap.wdt_ctrl = 0;
+    }
+    r[REG_IDX(FPG_REG_STATUS)] = s->snap.wdt_ctrl ? FPG_STATUS_WDT_ENABLED : 0;
+}
+
+/* Drop what a reset voids: queued card writes and the PIO staging. */
+static void fpgray_void_pending(FPGRayState *s)
+{
+    s->ops_n = 0;
+    s->ops_dropped = 0;
+    s->ops_gen++;
+    s->pio_out_valid = false;
+    memset(&s->pio_in, 0, sizeof(s->pio_in));
+    qemu_cond_broadcast(&s->cond);
+}
+
+/* The reset command: effective at once for the guest. */
+static void fpgray_command_reset(FPGRayState *s)
+{
+    fpgray_dma_abort(s, &s->rd, true);
+    fpgray_dma_abort(s, &s->wr, true);
+    fpgray_void_pending(s);
+    s->pend_resets++;
+    s->reset_ack = true;
+    s->hung = false;
+    s->hang_armed = false;
+    s->corrupt_armed = false;
+    fpgray_snap_reset(s, false);
+}
+
+/* A PIO load: a block from the output stream, if the card is idle. */
+static uint32_t fpgray_pio_read(FPGRayState *s, uint32_t offset)
+{
+    unsigned word = (offset % 16) / 4;
+    uint32_t v;
+
+    if (!s->pio_out_valid) {
+        size_t got = 0;
+
+        /* busy, or writes not applied yet: not ready, nothing consumed */
+        if (fpgray_has_ops(s) || qemu_mutex_trylock(&s->card_lock)) {
+            return FPG_EMPTY_WORD;
+        }
+        got = fpg_card_read(s->card, &s->pio_out, 1);
+        fpgray_snap_take(s, &s->snap, true);
+        qemu_mutex_unlock(&s->card_lock);
+        if (got != 1) {
+            return FPG_EMPTY_WORD;
+        }
+        s->pio_out_valid = true;
+    }
+    v = s->pio_out.w[word];
+    if (word == 3) {
+        s->pio_out_valid = false;
+    }
+    return v;
+}
+
+static uint32_t fpgray_card_mmio_read(FPGRayState *s, uint32_t offset)
+{
+    uint32_t word = offset / 4;
+
+    if (offset < FPG_WINDOW_OFFSET + FPG_WINDOW_SIZE) {
+        return fpgray_pio_read(s, offset);
+    }
+    if (word >= FPG_REG_WORD_BASE && word <= FPG_REG_LAST) {
+        if (word == FPG_REG_RAYS_LO) {
+            s->rays_hi_latch = s->snap.reg[REG_IDX(FPG_REG_RAYS_HI)];
+        } else if (word == FPG_REG_RAYS_HI) {
+            return s->rays_hi_latch;
+        }
+        return s->snap.reg[REG_IDX(word)];
+    }
+    switch (offset) {
+    case FPG_RST_RESET:
+        if (s->reset_ack) {
+            s->reset_ack = false;
+            return FPG_RESET_ACK;
+        }
+        return FPG_EMPTY_WORD;
+    case FPG_RST_WDT_CTRL:
+        return s->snap.wdt_ctrl;
+    case FPG_RST_WDT_TIMEOUT_MS:
+        return s->wdt_timeout_ms;
+    default:
+        return FPG_EMPTY_WORD;
+    }
+}
+
+static void fpgray_card_mmio_write(FPGRayState *s, uint32_t offset,
+                                   uint32_t val)
+{
+    FPGRayOp op = { .kind = FPGRAY_OP_MMIO, .offset = offset, .value = val };
+
+    if (offset < FPG_WINDOW_OFFSET + FPG_WINDOW_SIZE) {
+        unsigned word = (offset % 16) / 4;
+
+        s->pio_in.w[word] = val;
+        if (word == 3) {
+            op.kind = FPGRAY_OP_PIO;
+            op.block = s->pio_in;
+            memset(&s->pio_in, 0, sizeof(s->pio_in));
+            fpgray_push_op(s, &op);
+        }
+        return;
+    }
+    switch (offset) {
+    case FPG_REG_OFFSET(FPG_REG_ERROR):
+        s->snap.reg[REG_IDX(FPG_REG_ERROR)] &= ~val;
+        fpgray_push_op(s, &op);
+        return;
+    case FPG_RST_RESET:
+        if (val == FPG_RESET_KEY) {
+            fpgray_command_reset(s);
+        }
+        return;
+    case FPG_RST_WDT_CTRL:
+        s->snap.wdt_ctrl = val & 1;
+        s->snap.reg[REG_IDX(FPG_REG_STATUS)] &= ~FPG_STATUS_WDT_ENABLED;
+        s->snap.reg[REG_IDX(FPG_REG_STATUS)] |=
+            (val & 1) ? FPG_STATUS_WDT_ENABLED : 0;
+        fpgray_push_op(s, &op);
+        return;
+    case FPG_RST_WDT_ALIVE:
+        fpgray_push_op(s, &op);
+        return;
+    default:
+        return;
+    }
 }
 
 /* ------------------------------------------------------------------ */
@@ -492,8 +1002,7 @@ static void fpgray_dma_reg_write(FPGRayState *s, FPGRayDma *d, hwaddr reg,
         return;
     case FPG_DMA_CTRL:
         if (val & FPG_DMA_CTRL_ABORT) {
-            fpgray_dma_abort(s, d);
-            s->epoch++;
+            fpgray_dma_abort(s, d, true);
         }
         d->ctrl = val & FPG_DMA_CTRL_ENABLE;
         return;
@@ -512,17 +1021,25 @@ static void fpgray_dma_reg_write(FPGRayState *s, FPGRayDma *d, hwaddr reg,
             more = d->queued ? 0 : d->size;
         }
         if (d->queued + more > d->size) {
-            fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, d->table,
-                            d == &s->rd ? FPG_IRQ_RD_ERROR : FPG_IRQ_WR_ERROR, 0);
+            fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, d->table, 0, false);
             return;
         }
         d->queued += more;
         d->last_ptr = val;
-        qemu_cond_signal(&s->cond);
+        qemu_cond_broadcast(&s->cond);
         return;
     default:
         return;
     }
+}
+
+/*
+ * Registers are 32 bits wide: any other width, or an unaligned access,
+ * reads as all ones and is ignored on write (docs/device.md, section 1).
+ */
+static bool fpgray_access_ok(hwaddr addr, unsigned size)
+{
+    return size == 4 && !(addr & 3);
 }
 
 static uint64_t fpgray_mmio_read(void *opaque, hwaddr addr, unsigned size)
@@ -530,8 +1047,15 @@ static uint64_t fpgray_mmio_read(void *opaque, hwaddr addr, unsigned size)
     FPGRayState *s = opaque;
     uint32_t val;
 
+    if (!fpgray_access_ok(addr, size)) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: %u-byte read at 0x%"
+                      HWADDR_PRIx "\n", size, addr);
+        return UINT64_MAX;
+    }
     qemu_mutex_lock(&s->lock);
-    if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
+    if (s->stopping) {
+        val = FPG_EMPTY_WORD;
+    } else if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
         val = fpgray_dma_reg_read(&s->rd, addr - FPG_DMA_RD_OFFSET);
     } else if (addr >= FPG_DMA_WR_OFFSET && addr < FPG_DMA_WR_OFFSET + 0x100) {
         val = fpgray_dma_reg_read(&s->wr, addr - FPG_DMA_WR_OFFSET);
@@ -540,7 +1064,7 @@ static uint64_t fpgray_mmio_read(void *opaque, hwaddr addr, unsigned size)
     } else if (addr == FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK) {
         val = s->irq_mask;
     } else {
-        val = fpg_card_mmio_read(s->card, (uint32_t)addr);
+        val = fpgray_card_mmio_read(s, (uint32_t)addr);
     }
     qemu_mutex_unlock(&s->lock);
     return val;
@@ -550,38 +1074,45 @@ static void fpgray_mmio_write(void *opaque, hwaddr addr, uint64_t val,
                               unsigned size)
 {
     FPGRayState *s = opaque;
-    uint32_t raise;
 
+    if (!fpgray_access_ok(addr, size)) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: %u-byte write at 0x%"
+                      HWADDR_PRIx " ignored\n", size, addr);
+        return;
+    }
     qemu_mutex_lock(&s->lock);
-    if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
+    if (s->stopping) {
+        /* being unplugged: nothing to do */
+    } else if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
         fpgray_dma_reg_write(s, &s->rd, addr - FPG_DMA_RD_OFFSET, val);
     } else if (addr >= FPG_DMA_WR_OFFSET && addr < FPG_DMA_WR_OFFSET + 0x100) {
         fpgray_dma_reg_write(s, &s->wr, addr - FPG_DMA_WR_OFFSET, val);
     } else if (addr == FPG_DMA_IRQ_OFFSET + FPG_IRQ_STATUS) {
         s->irq_status &= ~(uint32_t)val;
+        fpgray_update_irq(s, 0);
     } else if (addr == FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK) {
         s->irq_mask = val & FPG_IRQ_ALL;
+        fpgray_update_irq(s, 0);
     } else {
-        fpg_card_mmio_write(s->card, (uint32_t)addr, val);
+        fpgray_card_mmio_write(s, (uint32_t)addr, val);
     }
-    raise = s->irq_raise;
-    s->irq_raise = 0;
     qemu_mutex_unlock(&s->lock);
-    fpgray_update_irq(s, raise); /* BQL held: we are in an MMIO handler */
 }
 
 static const MemoryRegionOps fpgray_mmio_ops = {
     .read = fpgray_mmio_read,
     .write = fpgray_mmio_write,
     .endianness = DEVICE_LITTLE_ENDIAN,
+    /* every width reaches the handlers, which refuse all but 4 */
     .valid = {
-        .min_access_size = 4,
-        .max_access_size = 4,
-        .unaligned = false,
+        .min_access_size = 1,
+        .max_access_size = 8,
+        .unaligned = true,
     },
     .impl = {
-        .min_access_size = 4,
-        .max_access_size = 4,
+        .min_access_size = 1,
+        .max_access_size = 8,
+        .unaligned = true,
     },
 };
 
@@ -592,15 +1123,13 @@ static const MemoryRegionOps fpgray_mmio_ops = {
 static void fpgray_wdt_tick(void *opaque)
 {
     FPGRayState *s = opaque;
-    int64_t now = qemu_clock_get_ns(QEMU_CLOCK_VIRTUAL);
-    uint32_t raise;
 
+    /* the worker applies it: a busy card is alive by definition */
     qemu_mutex_lock(&s->lock);
-    fpg_card_tick(s->card, (uint64_t)now);
-    raise = s->irq_raise;
-    s->irq_raise = 0;
+    s->tick_ns = (uint64_t)qemu_clock_get_ns(QEMU_CLOCK_VIRTUAL);
+    s->tick_pending = true;
+    qemu_cond_broadcast(&s->cond);
     qemu_mutex_unlock(&s->lock);
-    fpgray_update_irq(s, raise);
     timer_mod(&s->wdt_timer, qemu_clock_get_ms(QEMU_CLOCK_VIRTUAL) +
               FPGRAY_WDT_TICK_MS);
 }
@@ -617,27 +1146,68 @@ static void fpgray_arm_faults(FPGRayState *s)
     s->corrupt_armed = s->prop_corrupt;
 }
 
+#ifdef CONFIG_FUZZ
+/*
+ * QEMU's generic-fuzz runs every input in a forked child, which has no
+ * worker thread: start a fresh one there.
+ */
+static QLIST_HEAD(, FPGRayState) fpgray_devices =
+    QLIST_HEAD_INITIALIZER(fpgray_devices);
+
+static void fpgray_atfork_child(void)
+{
+    FPGRayState *s;
+
+    QLIST_FOREACH(s, &fpgray_devices, next) {
+        qemu_mutex_init(&s->card_lock);
+        qemu_mutex_init(&s->lock);
+        qemu_cond_init(&s->cond);
+        fpgray_start_worker(s);
+    }
+}
+#endif
+
+static void fpgray_start_worker(FPGRayState *s)
+{
+    qemu_thread_create(&s->worker, "fpgray", fpgray_worker, s,
+                       QEMU_THREAD_JOINABLE);
+}
+
 static void fpgray_realize(PCIDevice *pdev, Error **errp)
 {
     FPGRayState *s = FPGRAY(pdev);
     struct fpg_card_config cfg;
 
+    if (s->prop_ram_mib < 1 || s->prop_ram_mib > 65535) {
+        error_setg(errp, "fpgray: ram-mib must be 1 .. 65535");
+        return;
+    }
+    /* the flow control holds input back until a whole period fits */
+    if (s->prop_outbuf < FPG_DMA_PERIOD_BLOCKS || s->prop_outbuf > (1u << 24)) {
+        error_setg(errp, "fpgray: outbuf must be %u .. %u blocks",
+                   FPG_DMA_PERIOD_BLOCKS, 1u << 24);
+        return;
+    }
+    if (s->prop_delay_us > FPGRAY_MAX_DELAY_US) {
+        error_setg(errp, "fpgray: fault-delay-us must be at most %u",
+                   FPGRAY_MAX_DELAY_US);
+        return;
+    }
     fpg_card_config_default(&cfg);
     cfg.functions = s->prop_functions;
     cfg.ram_lines = (uint64_t)s->prop_ram_mib * MiB / 16;
     cfg.outbuf_blocks = s->prop_outbuf;
     cfg.threads = s->prop_threads;
-    if (s->prop_ram_mib < 1 || s->prop_ram_mib > 65535) {
-        error_setg(errp, "fpgray: ram-mib must be 1 .. 65535");
-        return;
-    }
     s->card = fpg_card_new(&cfg, (uint64_t)qemu_clock_get_ns(QEMU_CLOCK_VIRTUAL));
     if (!s->card) {
-        error_setg(errp, "fpgray: functions, outbuf (16 .. 2^24 blocks) or "
-                   "threads (1 .. 256) out of range, or out of memory");
+        error_setg(errp, "fpgray: functions (0 .. 0x3f) or threads "
+                   "(1 .. 256) out of range, or out of memory");
         return;
     }
     fpg_card_set_reset_hook(s->card, fpgray_card_reset_hook, s);
+    s->wdt_timeout_ms = fpg_card_get_config(s->card)->wdt_timeout_ms;
+    s->feed_blocks = FPGRAY_FEED_BLOCKS;
+    fpgray_snap_take(s, &s->snap, true);
 
     pci_config_set_interrupt_pin(pdev->config, 1);
     if (msi_init(pdev, 0, 1, true, false, errp)) {
@@ -646,10 +1216,24 @@ static void fpgray_realize(PCIDevice *pdev, Error **errp)
         return;
     }
     fpgray_arm_faults(s);
+    s->stopping = false;
+    qemu_mutex_init(&s->card_lock);
     qemu_mutex_init(&s->lock);
     qemu_cond_init(&s->cond);
-    qemu_thread_create(&s->worker, "fpgray", fpgray_worker, s,
-                       QEMU_THREAD_JOINABLE);
+    /* the worker outlives unrealize until it has stopped (fpgray_reap) */
+    object_ref(OBJECT(s));
+    fpgray_start_worker(s);
+#ifdef CONFIG_FUZZ
+    {
+        static bool registered;
+
+        if (!registered) {
+            pthread_atfork(NULL, NULL, fpgray_atfork_child);
+            registered = true;
+        }
+        QLIST_INSERT_HEAD(&fpgray_devices, s, next);
+    }
+#endif
     timer_init_ms(&s->wdt_timer, QEMU_CLOCK_VIRTUAL, fpgray_wdt_tick, s);
     timer_mod(&s->wdt_timer, qemu_clock_get_ms(QEMU_CLOCK_VIRTUAL) +
               FPGRAY_WDT_TICK_MS);
@@ -658,24 +1242,40 @@ static void fpgray_realize(PCIDevice *pdev, Error **errp)
     pci_register_bar(pdev, FPG_BAR, PCI_BASE_ADDRESS_SPACE_MEMORY, &s->mmio);
 }
 
-static void fpgray_exit(PCIDevice *pdev)
+/* In the main loop once the worker has left its loop: free what it used. */
+static void fpgray_reap(void *opaque)
 {
-    FPGRayState *s = FPGRAY(pdev);
+    FPGRayState *s = opaque;
 
-    qemu_mutex_lock(&s->lock);
-    s->stopping = true;
-    s->epoch++;
-    qemu_cond_signal(&s->cond);
-    qemu_mutex_unlock(&s->lock);
-    /* the worker may wait for the BQL we hold: let it finish */
-    qemu_mutex_unlock_iothread();
     qemu_thread_join(&s->worker);
-    qemu_mutex_lock_iothread();
-    timer_del(&s->wdt_timer);
     fpg_card_free(s->card);
     s->card = NULL;
     qemu_cond_destroy(&s->cond);
     qemu_mutex_destroy(&s->lock);
+    qemu_mutex_destroy(&s->card_lock);
+    object_unref(OBJECT(s));
+}
+
+/*
+ * Unplug. Never waits for the worker (it may be in the middle of a long
+ * batch) and never drops the BQL: after the epoch bump under the BQL the
+ * worker touches neither guest memory nor the device's PCI state; it
+ * stops at its next check and fpgray_reap frees the card.
+ */
+static void fpgray_exit(PCIDevice *pdev)
+{
+    FPGRayState *s = FPGRAY(pdev);
+
+    timer_del(&s->wdt_timer);
+    qemu_mutex_lock(&s->lock);
+    s->stopping = true;
+    s->rd.epoch++;
+    s->wr.epoch++;
+    qemu_cond_broadcast(&s->cond);
+    qemu_mutex_unlock(&s->lock);
+#ifdef CONFIG_FUZZ
+    QLIST_REMOVE(s, next);
+#endif
     msi_uninit(pdev);
 }
 
@@ -684,15 +1284,24 @@ static void fpgray_reset(DeviceState *dev)
     FPGRayState *s = FPGRAY(dev);
 
     qemu_mutex_lock(&s->lock);
+    /* a machine reset is a power cycle of the card: nothing is reported
+     * to a guest that is starting over */
+    fpgray_dma_abort(s, &s->rd, false);
+    fpgray_dma_abort(s, &s->wr, false);
     s->rd.ctrl = s->wr.ctrl = 0;
     s->rd.size = s->wr.size = 0;
     s->rd.table = s->wr.table = 0;
+    s->rd.last_ptr = s->wr.last_ptr = 0;
+    s->rd.completed = s->wr.completed = 0;
+    s->rd.blocks = s->wr.blocks = 0;
     s->irq_status = 0;
     s->irq_mask = 0;
-    s->irq_raise = 0;
-    /* a machine reset is a power cycle of the card */
-    fpg_card_power_cycle(s->card);
-    s->irq_raise = 0;
+    fpgray_void_pending(s);
+    s->pend_resets = 0;
+    s->pend_power = true;
+    s->reset_ack = false;
+    s->rays_hi_latch = 0;
+    fpgray_snap_reset(s, true);
     fpgray_arm_faults(s);
     qemu_mutex_unlock(&s->lock);
 }
