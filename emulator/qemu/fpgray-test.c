@@ -201,6 +201,11 @@ static void transfer(Card *c, uint32_t cmd, uint32_t arg, const void *units,
                             FPG_DONE_VALID);
         }
     }
+    /* as soon as the last done word is there, the card is drained and idle
+     * (registers are published before done words) */
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_STATUS) &
+                     (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING), ==, 0);
     if (s.out_blocks) {
         qtest_bufread(c->qts, OUT_BUF, out, s.out_blocks * 16);
     }
@@ -270,6 +275,11 @@ static void transfer_batched(Card *c, uint32_t cmd, uint32_t arg,
                             FPG_DONE_VALID | wr_slot[k]);
         }
     }
+    /* as soon as the last done word is there, the card is drained and idle
+     * (registers are published before done words) */
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_STATUS) &
+                     (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING), ==, 0);
     if (s.out_blocks) {
         qtest_bufread(c->qts, OUT_BUF, out, s.out_blocks * 16);
     }

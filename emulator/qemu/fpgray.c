@@ -172,6 +172,7 @@ static void fpgray_push_op(FPGRayState *s, const FPGRayOp *op);
 static void fpgray_reap(void *opaque);
 static void fpgray_publish(FPGRayState *s, bool finish);
 static void fpgray_apply_ops(FPGRayState *s);
+static void fpgray_sync(FPGRayState *s);
 
 /* ------------------------------------------------------------------ */
 /* interrupts                                                          */
@@ -466,15 +467,25 @@ static bool fpgray_feed(FPGRayState *s, uint64_t epoch,
                    s->feed_blocks < FPG_DMA_PERIOD_BLOCKS) {
             s->feed_blocks *= 2;
         }
-        qemu_mutex_lock(&s->lock);
-        fpgray_apply_ops(s);
-        qemu_mutex_unlock(&s->lock);
-        fpgray_publish(s, true);
+        fpgray_sync(s);
         if (fpgray_stale(s, &s->rd, epoch)) {
             return false;
         }
     }
     return true;
+}
+
+/*
+ * Bring the card up to the guest's register writes and publish its
+ * registers: before a done word, so that a driver that sees it reads the
+ * registers as they are after the descriptor. With card_lock held.
+ */
+static void fpgray_sync(FPGRayState *s)
+{
+    qemu_mutex_lock(&s->lock);
+    fpgray_apply_ops(s);
+    qemu_mutex_unlock(&s->lock);
+    fpgray_publish(s, true);
 }
 
 /* One host-to-card descriptor. With card_lock held. */
@@ -567,6 +578,7 @@ static bool fpgray_run_wr(FPGRayState *s)
         return got > 0; /* the rest waits for input */
     }
 
+    fpgray_sync(s);
     dst = ((uint64_t)dd.dst_hi << 32) | dd.dst_lo;
     if (!fpgray_enter(s, d, epoch)) {
         return true;
