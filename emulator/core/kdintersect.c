@@ -71,6 +71,10 @@ static int test_triangle(const struct fpg_ram *ram,
 	}
 	if (!fpgi_triangle_intersect(p0, p1, p2, ray, &hit))
 		return 0;
+	/* non-finite vertices in card RAM (a compiled scene has none) can
+	 * make pbrt's arithmetic answer t = NaN: that is no hit (fuzz_card) */
+	if (isnan(hit.t))
+		return 0;
 	/* GeometricPrimitive::Intersect sets ray.tMax to the hit */
 	ray->tmax = hit.t;
 	res->hit = 1;
