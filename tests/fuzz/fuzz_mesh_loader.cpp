@@ -3,10 +3,11 @@
 // OFF through assimp, RTMESH1 .bin our own) on arbitrary bytes. The first
 // byte picks the format; the rest is the file.
 //
-// OFF is left out unless FPGRAY_FUZZ_OFF=1: Debian's assimp (5.2.5) OFF
-// importer dies with SIGSEGV on malformed files within seconds (reproducer
-// in tests/fuzz/findings/, docs/reliability.md); it stays out until
-// load_mesh() no longer hands OFF files to it.
+// PLY and OFF are left out unless FPGRAY_FUZZ_ASSIMP=1: Debian's assimp
+// (5.2.5) dies with SIGSEGV on a malformed OFF file, leaks on a malformed
+// PLY file and loops on another, each within seconds (reproducers in
+// tests/fuzz/findings/, docs/reliability.md). They stay out until
+// load_mesh() no longer hands these files to assimp.
 //   - a file either loads or is refused with fpgray::Error (MeshFormat),
 //     nothing else escapes;
 //   - a loaded mesh is well formed: whole triangles, at least one, every
@@ -33,11 +34,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const char *t = getenv("TMPDIR");
         dir = t && *t ? t : "/tmp";
     }
-    static const bool with_off = getenv("FPGRAY_FUZZ_OFF") &&
-                                 std::string(getenv("FPGRAY_FUZZ_OFF")) == "1";
+    static const bool with_assimp = getenv("FPGRAY_FUZZ_ASSIMP") &&
+                                    std::string(getenv("FPGRAY_FUZZ_ASSIMP")) == "1";
     unsigned fmt = data[0] % 4;
-    if (fmt == 2 && !with_off)
-        fmt = 1;  // PLY instead
+    if ((fmt == 1 || fmt == 2) && !with_assimp)
+        fmt = fmt == 1 ? 0 : 3;  // OBJ or RTMESH1 instead
     const std::string path = dir + "/fpgray-fuzz-mesh-" + std::to_string(getpid()) +
                              "." + ext[fmt];
     FILE *f = std::fopen(path.c_str(), "wb");

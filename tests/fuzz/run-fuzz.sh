@@ -92,13 +92,6 @@ for t in "${targets[@]}"; do
       QEMU_FUZZ_OBJECTS="fpgray" QEMU_FUZZ_TIMEOUT=2000000 \
         run_libfuzzer generic-fuzz "$qfuzz"
       ;;
-    mesh_loader)
-      # Debian's assimp leaks on malformed PLY files (tests/fuzz/findings,
-      # docs/reliability.md): leak detection off for this target only
-      seeddir="$fz/seeds/$t"
-      extra=(-detect_leaks=0)
-      run_libfuzzer "$t" "$fz/fuzz_$t"
-      ;;
     *)
       seeddir="$fz/seeds/$t"
       extra=()
