@@ -199,15 +199,13 @@ int main(int argc, char **argv)
         if (!out)
             die(csv + ": cannot create");
         out << "batch_size,batches,fpgray_krays_per_s,embree_rtcIntersect1_krays_per_s"
-            << (timed ? ",card_krays_per_s" : "") << '
-';
+            << (timed ? ",card_krays_per_s" : "") << '\n';
         for (size_t k = 0; k < rows.size(); ++k) {
             const auto &r = rows[k];
             out << r.batch << ',' << r.batches << ',' << r.fpgray_kps << ',' << r.embree_kps;
             if (timed)
                 out << ',' << card_kps[k];
-            out << '
-';
+            out << '\n';
         }
         out.close();
         if (!out)
