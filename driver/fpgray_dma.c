@@ -1,24 +1,25 @@
 // SPDX-License-Identifier: GPL-2.0
 /*
- * fpgray.ko: transfers (thesis transfer_DMA_simul) through coherent bounce
- * periods of 1024 blocks, full duplex, scheduled by include/fpgray/schedule.h
- * exactly as the library's in-process backend does.
- *
- * Up to FPGRAY_SLOTS periods per direction are in flight at once: a batch
- * of schedule steps is posted, then the driver waits for its last
- * descriptors, then copies the results out. The card's write controller
- * waits for input by itself, so a batch never deadlocks.
+ * fpgray.ko: the card's DMA engine. Two descriptor rings in coherent
+ * memory (host to card, card to host), a doorbell per ring, done words the
+ * card writes back, one interrupt for everything. The transfer loop that
+ * drives them is in fpgray_xfer.c; where a period's pages come from is in
+ * fpgray_bounce.c and fpgray_pin.c.
  */
 #include <linux/delay.h>
 #include <linux/dma-mapping.h>
 #include <linux/jiffies.h>
+#include <linux/ktime.h>
 #include <linux/sched/signal.h>
-#include <linux/uaccess.h>
 
 #include "fpgray_drv.h"
-#include "fpgray/schedule.h"
 
 #define FPGRAY_POLL_SLICE_MS	100	/* a lost interrupt costs at most this */
+#define FPGRAY_QUIESCE_US	100000	/* an aborted controller idles within */
+
+/* interrupt causes that end a transfer at once: the engine has halted */
+#define FPGRAY_IRQ_FAILED	(FPG_IRQ_RD_ERROR | FPG_IRQ_WR_ERROR | \
+				 FPG_IRQ_WATCHDOG)
 
 int fpgray_dma_init(struct fpgray_card *c)
 {
@@ -60,6 +61,46 @@ void fpgray_dma_setup_engine(struct fpgray_card *c)
 	fpgray_wr(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_STATUS, FPG_IRQ_ALL);
 	fpgray_wr(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK,
 		  c->use_irq ? FPG_IRQ_ALL : 0);
+}
+
+/*
+ * Abort both controllers (which also disables them) and wait until
+ * neither is busy: from then on the card touches no host memory, so the
+ * caller may unmap, unpin or free what the rings pointed at. A card that
+ * is gone reads all ones; there is nothing to wait for then.
+ */
+static void quiesce(struct fpgray_card *c)
+{
+	static const u32 base[] = { FPG_DMA_RD_OFFSET, FPG_DMA_WR_OFFSET };
+	ktime_t end;
+	int i;
+
+	for (i = 0; i < ARRAY_SIZE(base); i++)
+		fpgray_wr(c, base[i] + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+	end = ktime_add_us(ktime_get(), FPGRAY_QUIESCE_US);
+	for (i = 0; i < ARRAY_SIZE(base); i++) {
+		for (;;) {
+			u32 st = fpgray_rd(c, base[i] + FPG_DMA_STATUS);
+
+			if (st == FPG_EMPTY_WORD || !(st & FPG_DMA_STATUS_BUSY))
+				break;
+			if (ktime_after(ktime_get(), end)) {
+				dev_err_ratelimited(&c->pdev->dev,
+						    "DMA controller %d still busy after abort\n",
+						    i);
+				break;
+			}
+			usleep_range(10, 20);
+		}
+	}
+}
+
+/* Stop the engine for good (removal, a failed probe): no DMA, no IRQ. */
+void fpgray_dma_stop_engine(struct fpgray_card *c)
+{
+	fpgray_wr(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK, 0);
+	quiesce(c);
+	fpgray_wr(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_STATUS, FPG_IRQ_ALL);
 }
 
 irqreturn_t fpgray_irq(int irq, void *data)
@@ -121,32 +162,66 @@ static bool is_done(struct fpgray_card *c, bool to_card, u32 i)
 	return le32_to_cpu(READ_ONCE(t->done[i])) & FPG_DONE_VALID;
 }
 
+static bool irq_failed(struct fpgray_card *c)
+{
+	return READ_ONCE(c->irq_seen) & FPGRAY_IRQ_FAILED;
+}
+
 /*
- * Wait for a descriptor's done word. Interrupts wake us; the done word is
- * checked at least every FPGRAY_POLL_SLICE_MS as well, so a lost interrupt
- * only slows a transfer down.
+ * Has the engine halted? A descriptor error stops a controller before the
+ * batch's last descriptor, whose done word would then never come: the
+ * error interrupt says so at once, the status registers on every poll
+ * (lost interrupts, poll=1).
+ */
+static int engine_error(struct fpgray_card *c)
+{
+	u32 rd, wr;
+
+	if (irq_failed(c))
+		return -EIO;
+	rd = fpgray_rd(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS);
+	wr = fpgray_rd(c, FPG_DMA_WR_OFFSET + FPG_DMA_STATUS);
+	if ((rd | wr) & FPG_DMA_STATUS_ERROR) {
+		dev_err_ratelimited(&c->pdev->dev,
+				    "DMA halted: read status 0x%x, write status 0x%x\n",
+				    rd, wr);
+		return -EIO;
+	}
+	return 0;
+}
+
+/*
+ * Wait for a descriptor's done word. Interrupts wake us; the done word and
+ * the engine's status are checked at least every FPGRAY_POLL_SLICE_MS as
+ * well, so a lost interrupt only slows a transfer down.
  */
 int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
 		     unsigned long deadline)
 {
 	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
 	u32 done;
+	int ret;
 
 	for (;;) {
 		if (is_done(c, to_card, i))
 			break;
 		if (READ_ONCE(c->dead))
 			return -ENODEV;
+		ret = engine_error(c);
+		if (ret)
+			return ret;
+		/* the transfer has started: a restart would repeat it */
 		if (signal_pending(current))
 			return -EINTR;
 		if (time_after(jiffies, deadline))
 			return -ETIMEDOUT;
 		if (c->use_irq) {
 			long r = wait_event_interruptible_timeout(c->wq,
-				is_done(c, to_card, i) || READ_ONCE(c->dead),
+				is_done(c, to_card, i) || READ_ONCE(c->dead) ||
+				irq_failed(c),
 				msecs_to_jiffies(FPGRAY_POLL_SLICE_MS));
 			if (r < 0)
-				return -EINTR;	/* never -ERESTARTSYS */
+				return -EINTR;
 		} else {
 			usleep_range(10, 50);
 		}
@@ -156,12 +231,16 @@ int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
 	return (done & FPG_DONE_ERROR) ? -EIO : 0;
 }
 
+/*
+ * Reset the card (thesis 4.5): the engine is stopped first, so nothing is
+ * in flight when the card forgets its state; then acknowledge, settle, and
+ * set the rings up again.
+ */
 int fpgray_reset_card(struct fpgray_card *c)
 {
 	u32 ack;
 
-	fpgray_wr(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
-	fpgray_wr(c, FPG_DMA_WR_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+	quiesce(c);
 	fpgray_wr(c, FPG_RST_RESET, FPG_RESET_KEY);
 	ack = fpgray_rd(c, FPG_RST_RESET);
 	/* thesis 4.5: wait until the card has safely reset */
@@ -170,165 +249,6 @@ int fpgray_reset_card(struct fpgray_card *c)
 	if (ack != FPG_RESET_ACK) {
 		dev_err_ratelimited(&c->pdev->dev,
 				    "reset not acknowledged (0x%x)\n", ack);
-		return -EIO;
-	}
-	return 0;
-}
-
-struct out_period {
-	u64 first_block;
-	u32 data_blocks;
-	u32 slot;
-};
-
-/* Fill one input period: the command block first, then the units. */
-static int fill_in(struct fpgray_card *c, const struct fpg_period *p,
-		   u32 slot, const struct fpgray_transfer *t)
-{
-	u8 *buf = c->rd_buf[slot];
-	u32 n = p->data_blocks, skip = 0;
-	const u8 __user *src = u64_to_user_ptr(t->src);
-
-	if (p->first_block == 0) {
-		struct fpg_cmd_block cmd = {
-			.command = cpu_to_le32(t->command),
-			.arg = cpu_to_le32(t->arg),
-		};
-
-		memcpy(buf, &cmd, sizeof(cmd));
-		skip = 1;
-	} else {
-		src += (p->first_block - 1) * 16;
-	}
-	if (n > skip && copy_from_user(buf + skip * 16, src, (n - skip) * 16))
-		return -EFAULT;
-	if (n < FPG_DMA_PERIOD_BLOCKS)	/* pad the last period */
-		memset(buf + n * 16, 0, (FPG_DMA_PERIOD_BLOCKS - n) * 16);
-	return 0;
-}
-
-static int run_schedule(struct fpgray_card *c, const struct fpg_sched *s,
-			const struct fpgray_transfer *t, unsigned long deadline)
-{
-	u8 __user *dst = u64_to_user_ptr(t->dst);
-	struct fpg_sched_iter it = { 0, 0, 0 };
-	struct out_period outs[FPGRAY_SLOTS];
-	struct fpg_period rd, wr;
-	bool more = true;
-	u32 slots;
-	int ret;
-
-	/*
-	 * Input in flight never exceeds what the output buffer can hold: a
-	 * batch may be read in completely before its writes start, on top of
-	 * at most one period its predecessor left for the next batch.
-	 */
-	slots = min_t(u32, FPGRAY_SLOTS, c->outbuf_blocks / FPG_DMA_PERIOD_BLOCKS);
-	slots = slots > 1 ? slots - 1 : 1;
-	while (more) {
-		u32 nrd = 0, nwr = 0, last_rd = 0, last_wr = 0, k;
-
-		/* a batch: as many steps as there are free slots */
-		while (nrd < slots && nwr < slots) {
-			more = fpg_sched_next(s, &it, &rd, &wr);
-			if (!more)
-				break;
-			if (rd.active) {
-				ret = fill_in(c, &rd, nrd, t);
-				if (ret)
-					return ret;
-				last_rd = fpgray_post_desc(c, true, c->rd_buf_dma[nrd],
-							   FPG_DMA_PERIOD_BYTES);
-				nrd++;
-			}
-			if (wr.active) {
-				outs[nwr].first_block = wr.first_block;
-				outs[nwr].data_blocks = wr.data_blocks;
-				outs[nwr].slot = nwr;
-				last_wr = fpgray_post_desc(c, false, c->wr_buf_dma[nwr],
-							   FPG_DMA_PERIOD_BYTES);
-				nwr++;
-			}
-		}
-		if (!nrd && !nwr)
-			break;
-		/*
-		 * One interrupt per direction and batch, on its last one. The
-		 * read side goes first: an idle card answers reads with empty
-		 * words, so the command must be in before results are read.
-		 */
-		if (nrd)
-			fpgray_ring(c, true, last_rd);
-		if (nwr)
-			fpgray_ring(c, false, last_wr);
-		if (nrd) {
-			ret = fpgray_wait_done(c, true, last_rd, deadline);
-			if (ret)
-				return ret;
-			c->stats.blocks_in += (u64)nrd * FPG_DMA_PERIOD_BLOCKS;
-		}
-		if (nwr) {
-			ret = fpgray_wait_done(c, false, last_wr, deadline);
-			if (ret)
-				return ret;
-			c->stats.blocks_out += (u64)nwr * FPG_DMA_PERIOD_BLOCKS;
-		}
-		/* the results, cropped to what the caller asked for */
-		for (k = 0; k < nwr; k++) {
-			if (copy_to_user(dst + outs[k].first_block * 16,
-					 c->wr_buf[outs[k].slot],
-					 outs[k].data_blocks * 16))
-				return -EFAULT;
-		}
-	}
-	return 0;
-}
-
-/*
- * Run one transfer; called with xfer_lock held. The arguments were
- * validated by the caller. On a timeout, a signal or a fault the transfer
- * is stopped safely: both controllers are aborted and the card reset, so
- * it is idle and usable when this returns.
- */
-int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t)
-{
-	unsigned long deadline = jiffies + msecs_to_jiffies(t->timeout_ms ?
-						t->timeout_ms : fpgray_timeout_ms);
-	u32 before, after;
-	struct fpg_sched s;
-	int ret;
-
-	if (fpg_sched_init(&s, t->command, t->read_pattern, t->write_pattern,
-			   t->offset, c->outbuf_blocks) != FPG_SCHED_OK)
-		return -EINVAL;
-	before = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ERROR));
-	WRITE_ONCE(c->irq_seen, 0);
-	c->stats.transfers++;
-	if (fpgray_zerocopy)
-		ret = fpgray_run_pinned(c, &s, t, deadline);
-	else
-		ret = run_schedule(c, &s, t, deadline);
-	after = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ERROR));
-	t->card_error = after & ~before;
-
-	if (ret == -ENODEV)
-		return ret;	/* removed: leave the hardware alone */
-	if (ret) {
-		if (ret == -ETIMEDOUT) {
-			c->stats.timeouts++;
-			dev_warn_ratelimited(&c->pdev->dev,
-					     "transfer timed out: resetting the card\n");
-		} else if (ret == -EINTR) {
-			c->stats.interrupted++;
-		} else {
-			c->stats.errors++;
-		}
-		fpgray_reset_card(c);
-		return ret;
-	}
-	if (t->card_error & (FPG_ERR_OVERFLOW | FPG_ERR_DMA | FPG_ERR_WATCHDOG)) {
-		c->stats.errors++;
-		fpgray_wr(c, FPG_REG_OFFSET(FPG_REG_ERROR), t->card_error);
 		return -EIO;
 	}
 	return 0;

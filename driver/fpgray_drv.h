@@ -12,6 +12,7 @@
 #include <linux/mutex.h>
 #include <linux/pci.h>
 #include <linux/rwsem.h>
+#include <linux/spinlock.h>
 #include <linux/wait.h>
 
 #include "fpgray/hw.h"
@@ -38,7 +39,12 @@ struct fpgray_card {
 	struct cdev *cdev;
 	struct device *dev;		/* the /dev/fpgrayN class device */
 
-	struct rw_semaphore remove_sem;	/* calls: read; remove: write */
+	/*
+	 * ioctls: read; remove(): write, after the class device (and so
+	 * every sysfs attribute) is gone. sysfs never takes it: device_destroy()
+	 * waits for running show()s, which would deadlock against a writer.
+	 */
+	struct rw_semaphore remove_sem;
 	struct mutex xfer_lock;		/* one transfer at a time, in order */
 	wait_queue_head_t wq;		/* interrupt or removal */
 	bool dead;			/* removed: every call fails -ENODEV */
@@ -53,12 +59,14 @@ struct fpgray_card {
 	u32 rd_next, wr_next;		/* next descriptor index */
 
 	u32 outbuf_blocks;
-	struct fpgray_stats stats;	/* under xfer_lock */
+	spinlock_t stats_lock;		/* sysfs reads never wait for a transfer */
+	struct fpgray_stats stats;	/* under stats_lock */
 };
 
 /* per open handle: the thesis' two-step configure/run */
 struct fpgray_file {
 	struct fpgray_card *card;
+	spinlock_t cfg_lock;		/* CONFIGURE and RUN from two threads */
 	bool configured;
 	struct fpgray_transfer cfg;
 };
@@ -73,19 +81,55 @@ static inline void fpgray_wr(struct fpgray_card *c, u32 off, u32 val)
 	iowrite32(val, c->bar + off);
 }
 
+/* fpgray_dma.c: the DMA engine (rings, doorbells, completion, reset) */
 int fpgray_dma_init(struct fpgray_card *c);
 void fpgray_dma_setup_engine(struct fpgray_card *c);
-int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t);
+void fpgray_dma_stop_engine(struct fpgray_card *c);
 int fpgray_reset_card(struct fpgray_card *c);
 u32 fpgray_post_desc(struct fpgray_card *c, bool to_card, dma_addr_t addr,
 		     u32 bytes);
 void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last);
 int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
 		     unsigned long deadline);
-struct fpg_sched;
-int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
-		      const struct fpgray_transfer *t, unsigned long deadline);
 irqreturn_t fpgray_irq(int irq, void *data);
+
+/*
+ * A period source: where the pages of a transfer's DMA periods come from.
+ * fpgray_xfer.c runs the one batch loop (post, ring, wait) over either.
+ */
+struct fpg_sched;
+struct fpg_period;
+struct fpgray_xfer;
+
+struct fpgray_period_source {
+	const char *name;
+	u32 max_batch;		/* periods per direction and batch */
+	/* before the first period: pin and map, or nothing */
+	int (*prepare)(struct fpgray_xfer *x);
+	/* descriptors of one period; return the index of the last one */
+	int (*post_in)(struct fpgray_xfer *x, const struct fpg_period *p,
+		       u32 slot, u32 *last);
+	int (*post_out)(struct fpgray_xfer *x, const struct fpg_period *p,
+			u32 slot, u32 *last);
+	/* after its batch completed: the period's results to the caller */
+	int (*finish_out)(struct fpgray_xfer *x, const struct fpg_period *p,
+			  u32 slot);
+	/* after the engine is stopped: unmap and unpin */
+	void (*release)(struct fpgray_xfer *x);
+};
+
+struct fpgray_xfer {
+	struct fpgray_card *c;
+	const struct fpg_sched *s;
+	const struct fpgray_transfer *t;
+	void *priv;			/* the source's state */
+};
+
+extern const struct fpgray_period_source fpgray_bounce_source;
+extern const struct fpgray_period_source fpgray_pinned_source;
+
+/* fpgray_xfer.c: one transfer, whatever the source */
+int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t);
 
 long fpgray_ioctl(struct file *f, unsigned int cmd, unsigned long arg);
 extern const struct attribute_group *fpgray_groups[];

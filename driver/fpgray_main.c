@@ -27,7 +27,14 @@ MODULE_PARM_DESC(zerocopy, "DMA straight from the caller's pinned pages (1) inst
 
 static dev_t fpgray_devt;
 static struct class *fpgray_class;
-static DEFINE_MUTEX(fpgray_cards_lock);	/* the minor table */
+/*
+ * A minor is allocated for the whole life of a card's device and cdev
+ * (freed only after both are gone, so a concurrent probe never reuses a
+ * name still in sysfs); fpgray_cards[] is what open() may find, and is
+ * cleared first on removal.
+ */
+static DEFINE_IDA(fpgray_minors);
+static DEFINE_MUTEX(fpgray_cards_lock);	/* fpgray_cards[] */
 static struct fpgray_card *fpgray_cards[FPGRAY_MAX_CARDS];
 
 void fpgray_card_release(struct kref *ref)
@@ -56,6 +63,7 @@ static int fpgray_open(struct inode *inode, struct file *f)
 		return -ENODEV;
 	}
 	fp->card = c;
+	spin_lock_init(&fp->cfg_lock);
 	f->private_data = fp;
 	return 0;
 }
@@ -112,7 +120,7 @@ static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
 {
 	struct fpgray_card *c;
 	u32 magic, version;
-	int minor, ret;
+	int ret;
 
 	c = kzalloc(sizeof(*c), GFP_KERNEL);
 	if (!c)
@@ -120,8 +128,10 @@ static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
 	kref_init(&c->ref);
 	mutex_init(&c->xfer_lock);
 	init_rwsem(&c->remove_sem);
+	spin_lock_init(&c->stats_lock);
 	init_waitqueue_head(&c->wq);
 	c->pdev = pdev;
+	c->minor = -1;
 
 	ret = pcim_enable_device(pdev);
 	if (ret)
@@ -153,43 +163,39 @@ static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
 	ret = fpgray_setup_irq(c);
 	if (ret)
 		goto err_free;
-	fpgray_dma_setup_engine(c);
-
-	mutex_lock(&fpgray_cards_lock);
-	for (minor = 0; minor < FPGRAY_MAX_CARDS && fpgray_cards[minor]; minor++)
-		;
-	if (minor == FPGRAY_MAX_CARDS) {
-		mutex_unlock(&fpgray_cards_lock);
-		ret = -ENOSPC;
+	ret = ida_alloc_max(&fpgray_minors, FPGRAY_MAX_CARDS - 1, GFP_KERNEL);
+	if (ret < 0)
 		goto err_irq;
-	}
-	c->minor = minor;
-	fpgray_cards[minor] = c;
-	mutex_unlock(&fpgray_cards_lock);
+	c->minor = ret;
 
+	/* from here on the card may DMA: every error path stops it again */
+	fpgray_dma_setup_engine(c);
 	c->cdev = cdev_alloc();
 	if (!c->cdev) {
 		ret = -ENOMEM;
-		goto err_minor;
+		goto err_engine;
 	}
 	c->cdev->owner = THIS_MODULE;
 	c->cdev->ops = &fpgray_fops;
-	ret = cdev_add(c->cdev, MKDEV(MAJOR(fpgray_devt), minor), 1);
+	ret = cdev_add(c->cdev, MKDEV(MAJOR(fpgray_devt), c->minor), 1);
 	if (ret) {
 		kobject_put(&c->cdev->kobj);
-		goto err_minor;
+		goto err_engine;
 	}
 	c->dev = device_create_with_groups(fpgray_class, &pdev->dev,
-					   MKDEV(MAJOR(fpgray_devt), minor), c,
-					   fpgray_groups, "fpgray%d", minor);
+					   MKDEV(MAJOR(fpgray_devt), c->minor), c,
+					   fpgray_groups, "fpgray%d", c->minor);
 	if (IS_ERR(c->dev)) {
 		ret = PTR_ERR(c->dev);
 		goto err_cdev;
 	}
 	pci_set_drvdata(pdev, c);
+	mutex_lock(&fpgray_cards_lock);
+	fpgray_cards[c->minor] = c;
+	mutex_unlock(&fpgray_cards_lock);
 	dev_info(&pdev->dev,
 		 "fpgray%d: FPGRay v%u.%u at %s, functions 0x%x, %u MiB RAM, %s\n",
-		 minor, version >> 16, version & 0xffff, pci_name(pdev),
+		 c->minor, version >> 16, version & 0xffff, pci_name(pdev),
 		 fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_FUNCTIONS)),
 		 fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_RAM_LINES)) / (1024 * 1024 / 16),
 		 c->use_irq ? (pdev->msi_enabled ? "MSI" : "INTx") : "polling");
@@ -197,10 +203,10 @@ static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
 
 err_cdev:
 	cdev_del(c->cdev);
-err_minor:
-	mutex_lock(&fpgray_cards_lock);
-	fpgray_cards[minor] = NULL;
-	mutex_unlock(&fpgray_cards_lock);
+err_engine:
+	/* the rings and buffers are freed by devres after we return */
+	fpgray_dma_stop_engine(c);
+	ida_free(&fpgray_minors, c->minor);
 err_irq:
 	fpgray_free_irq(c);
 err_free:
@@ -218,15 +224,19 @@ static void fpgray_remove(struct pci_dev *pdev)
 	mutex_unlock(&fpgray_cards_lock);
 	WRITE_ONCE(c->dead, true);
 	wake_up_all(&c->wq);
-	down_write(&c->remove_sem);	/* every call on the card has left */
 
+	/*
+	 * The class device first: device_destroy() waits for sysfs readers,
+	 * which never take remove_sem, so this cannot deadlock against them.
+	 */
 	device_destroy(fpgray_class, MKDEV(MAJOR(fpgray_devt), c->minor));
 	cdev_del(c->cdev);
-	fpgray_wr(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
-	fpgray_wr(c, FPG_DMA_WR_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+	down_write(&c->remove_sem);	/* every ioctl on the card has left */
+	fpgray_dma_stop_engine(c);
 	fpgray_free_irq(c);
 	c->bar = NULL;
 	up_write(&c->remove_sem);
+	ida_free(&fpgray_minors, c->minor);
 	dev_info(&pdev->dev, "fpgray%d removed\n", c->minor);
 	kref_put(&c->ref, fpgray_card_release);
 }
@@ -273,6 +283,7 @@ static void __exit fpgray_exit(void)
 	pci_unregister_driver(&fpgray_driver);
 	class_destroy(fpgray_class);
 	unregister_chrdev_region(fpgray_devt, FPGRAY_MAX_CARDS);
+	ida_destroy(&fpgray_minors);
 }
 
 module_init(fpgray_init);

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: GPL-2.0
 /*
- * fpgray.ko: the zero-copy transfer path (module parameter zerocopy=1).
- * The caller's pages are pinned and mapped as scatter-gather lists
- * (contiguous pages merged); each DMA period becomes one descriptor per
- * contiguous run. Only the command block, the padding of the last input
- * period and the cropped tail of the last output period go through the
- * coherent buffers. Periods, order and batching are those of the bounce
- * path (fpgray_dma.c).
+ * fpgray.ko: the pinned period source (module parameter zerocopy=1). The
+ * caller's pages are pinned and mapped as scatter-gather lists (contiguous
+ * pages merged); each period becomes one descriptor per contiguous run.
+ * Only the command block, the padding of the last input period and the
+ * cropped tail of the last output period go through coherent buffers.
+ * The pages are released only after the batch loop has stopped the engine
+ * (fpgray_xfer.c), never while the card may still write into them.
  */
 #include <linux/dma-mapping.h>
 #include <linux/mm.h>
@@ -22,6 +22,17 @@ struct pinned {
 	struct sg_table sgt;
 	bool mapped;
 	enum dma_data_direction dir;
+};
+
+/* A cursor over the DMA segments of a mapped table. */
+struct cursor {
+	struct scatterlist *sg;
+	u64 off;
+};
+
+struct pinned_xfer {
+	struct pinned src, dst;
+	struct cursor rc, wc;
 };
 
 static void unpin(struct fpgray_card *c, struct pinned *p)
@@ -76,12 +87,6 @@ fail:
 	return ret == -ENOMEM ? ret : -EFAULT;
 }
 
-/* A cursor over the DMA segments of a mapped table. */
-struct cursor {
-	struct scatterlist *sg;
-	u64 off;
-};
-
 /* Up to want bytes contiguous in bus space at the cursor; advances it. */
 static u32 take(struct cursor *cur, u32 want, dma_addr_t *addr)
 {
@@ -98,17 +103,112 @@ static u32 take(struct cursor *cur, u32 want, dma_addr_t *addr)
 }
 
 /* Descriptors for `bytes` of user memory at the cursor. */
-static void post_user(struct fpgray_card *c, bool to_card, struct cursor *cur,
-		      u32 bytes, u32 *last, u32 *count)
+static int post_user(struct fpgray_card *c, bool to_card, struct cursor *cur,
+		     u32 bytes, u32 *last)
 {
 	while (bytes) {
 		dma_addr_t a;
-		u32 n = take(cur, bytes, &a);
+		u32 n;
 
+		/* the schedule never asks for more than was mapped */
+		if (WARN_ON_ONCE(!cur->sg))
+			return -EIO;
+		n = take(cur, bytes, &a);
 		*last = fpgray_post_desc(c, to_card, a, n);
-		(*count)++;
 		bytes -= n;
 	}
+	return 0;
+}
+
+static int pinned_prepare(struct fpgray_xfer *x)
+{
+	struct fpgray_card *c = x->c;
+	const struct fpgray_transfer *t = x->t;
+	struct fpg_cmd_block *cmd = c->rd_buf[0];
+	struct pinned_xfer *px;
+	int ret;
+
+	px = kzalloc(sizeof(*px), GFP_KERNEL);
+	if (!px)
+		return -ENOMEM;
+	ret = pin(c, &px->src, t->src, (x->s->in_blocks - 1) * 16, DMA_TO_DEVICE);
+	if (ret)
+		goto err_free;
+	ret = pin(c, &px->dst, t->dst, x->s->out_blocks * 16, DMA_FROM_DEVICE);
+	if (ret)
+		goto err_src;
+	px->rc.sg = px->src.sgt.sgl;
+	px->wc.sg = px->dst.sgt.sgl;
+	/* coherent helpers: the command block, zero padding */
+	memset(cmd, 0, sizeof(*cmd));
+	cmd->command = cpu_to_le32(t->command);
+	cmd->arg = cpu_to_le32(t->arg);
+	memset(c->rd_buf[1], 0, FPG_DMA_PERIOD_BYTES);
+	x->priv = px;
+	return 0;
+
+err_src:
+	unpin(c, &px->src);
+err_free:
+	kfree(px);
+	return ret;
+}
+
+static int pinned_post_in(struct fpgray_xfer *x, const struct fpg_period *p,
+			  u32 slot, u32 *last)
+{
+	struct fpgray_card *c = x->c;
+	struct pinned_xfer *px = x->priv;
+	u32 data = p->data_blocks;
+	int ret;
+
+	if (p->first_block == 0) {
+		*last = fpgray_post_desc(c, true, c->rd_buf_dma[0], 16);
+		data--;
+	}
+	ret = post_user(c, true, &px->rc, data * 16, last);
+	if (ret)
+		return ret;
+	if (p->data_blocks < FPG_DMA_PERIOD_BLOCKS)
+		*last = fpgray_post_desc(c, true, c->rd_buf_dma[1],
+					 (FPG_DMA_PERIOD_BLOCKS - p->data_blocks) * 16);
+	return 0;
+}
+
+static int pinned_post_out(struct fpgray_xfer *x, const struct fpg_period *p,
+			   u32 slot, u32 *last)
+{
+	struct fpgray_card *c = x->c;
+	struct pinned_xfer *px = x->priv;
+	int ret;
+
+	ret = post_user(c, false, &px->wc, p->data_blocks * 16, last);
+	if (ret)
+		return ret;
+	/* the cropped tail lands in a scratch buffer */
+	if (p->data_blocks < FPG_DMA_PERIOD_BLOCKS)
+		*last = fpgray_post_desc(c, false, c->wr_buf_dma[0],
+					 (FPG_DMA_PERIOD_BLOCKS - p->data_blocks) * 16);
+	return 0;
+}
+
+/* the card wrote the results straight into the caller's pages */
+static int pinned_finish_out(struct fpgray_xfer *x, const struct fpg_period *p,
+			     u32 slot)
+{
+	return 0;
+}
+
+static void pinned_release(struct fpgray_xfer *x)
+{
+	struct pinned_xfer *px = x->priv;
+
+	if (!px)
+		return;
+	unpin(x->c, &px->dst);
+	unpin(x->c, &px->src);
+	kfree(px);
+	x->priv = NULL;
 }
 
 /*
@@ -117,96 +217,12 @@ static void post_user(struct fpgray_card *c, bool to_card, struct cursor *cur,
  */
 #define PIN_MAX_DESC_PER_PERIOD	((FPG_DMA_PERIOD_BYTES / PAGE_SIZE) + 2)
 
-int fpgray_run_pinned(struct fpgray_card *c, const struct fpg_sched *s,
-		      const struct fpgray_transfer *t, unsigned long deadline)
-{
-	struct fpg_sched_iter it = { 0, 0, 0 };
-	u64 in_bytes = (s->in_blocks - 1) * 16, out_bytes = s->out_blocks * 16;
-	struct pinned src, dst;
-	struct cursor rc, wc;
-	struct fpg_period rd, wr;
-	struct fpg_cmd_block *cmd = c->rd_buf[0];
-	dma_addr_t zeros = c->rd_buf_dma[1], scratch = c->wr_buf_dma[0];
-	bool more = true;
-	u32 slots;
-	int ret;
-
-	ret = pin(c, &src, t->src, in_bytes, DMA_TO_DEVICE);
-	if (ret)
-		return ret;
-	ret = pin(c, &dst, t->dst, out_bytes, DMA_FROM_DEVICE);
-	if (ret) {
-		unpin(c, &src);
-		return ret;
-	}
-	memset(c->rd_buf[1], 0, FPG_DMA_PERIOD_BYTES);
-	memset(cmd, 0, sizeof(*cmd));
-	cmd->command = cpu_to_le32(t->command);
-	cmd->arg = cpu_to_le32(t->arg);
-	rc.sg = src.sgt.sgl;
-	rc.off = 0;
-	wc.sg = dst.sgt.sgl;
-	wc.off = 0;
-
-	slots = min_t(u32, FPG_DMA_TABLE_ENTRIES / PIN_MAX_DESC_PER_PERIOD,
-		      c->outbuf_blocks / FPG_DMA_PERIOD_BLOCKS);
-	slots = slots > 1 ? slots - 1 : 1;
-	while (more) {
-		u32 nrd = 0, nwr = 0, drd = 0, dwr = 0, last_rd = 0, last_wr = 0;
-
-		while (nrd < slots && nwr < slots) {
-			more = fpg_sched_next(s, &it, &rd, &wr);
-			if (!more)
-				break;
-			if (rd.active) {
-				u32 data = rd.data_blocks;
-
-				if (rd.first_block == 0) {
-					last_rd = fpgray_post_desc(c, true, c->rd_buf_dma[0], 16);
-					drd++;
-					data--;
-				}
-				post_user(c, true, &rc, data * 16, &last_rd, &drd);
-				if (rd.data_blocks < FPG_DMA_PERIOD_BLOCKS) {
-					u32 pad = FPG_DMA_PERIOD_BLOCKS - rd.data_blocks;
-
-					last_rd = fpgray_post_desc(c, true, zeros, pad * 16);
-					drd++;
-				}
-				nrd++;
-			}
-			if (wr.active) {
-				post_user(c, false, &wc, wr.data_blocks * 16, &last_wr,
-					  &dwr);
-				if (wr.data_blocks < FPG_DMA_PERIOD_BLOCKS) {
-					u32 crop = FPG_DMA_PERIOD_BLOCKS - wr.data_blocks;
-
-					last_wr = fpgray_post_desc(c, false, scratch, crop * 16);
-					dwr++;
-				}
-				nwr++;
-			}
-		}
-		if (!drd && !dwr)
-			break;
-		if (drd)
-			fpgray_ring(c, true, last_rd);
-		if (dwr)
-			fpgray_ring(c, false, last_wr);
-		if (drd) {
-			ret = fpgray_wait_done(c, true, last_rd, deadline);
-			if (ret)
-				break;
-			c->stats.blocks_in += (u64)nrd * FPG_DMA_PERIOD_BLOCKS;
-		}
-		if (dwr) {
-			ret = fpgray_wait_done(c, false, last_wr, deadline);
-			if (ret)
-				break;
-			c->stats.blocks_out += (u64)nwr * FPG_DMA_PERIOD_BLOCKS;
-		}
-	}
-	unpin(c, &dst);
-	unpin(c, &src);
-	return ret;
-}
+const struct fpgray_period_source fpgray_pinned_source = {
+	.name = "pinned",
+	.max_batch = FPG_DMA_TABLE_ENTRIES / PIN_MAX_DESC_PER_PERIOD,
+	.prepare = pinned_prepare,
+	.post_in = pinned_post_in,
+	.post_out = pinned_post_out,
+	.finish_out = pinned_finish_out,
+	.release = pinned_release,
+};

@@ -11,15 +11,14 @@
 static ssize_t show_reg(struct device *dev, char *buf, u32 word)
 {
 	struct fpgray_card *c = dev_get_drvdata(dev);
-	ssize_t n;
 
-	down_read(&c->remove_sem);
+	/*
+	 * No lock: remove() destroys this device, which waits for running
+	 * show()s, before it tears the card down; the BAR is mapped here.
+	 */
 	if (READ_ONCE(c->dead))
-		n = -ENODEV;
-	else
-		n = sysfs_emit(buf, "0x%x\n", fpgray_rd(c, FPG_REG_OFFSET(word)));
-	up_read(&c->remove_sem);
-	return n;
+		return -ENODEV;
+	return sysfs_emit(buf, "0x%x\n", fpgray_rd(c, FPG_REG_OFFSET(word)));
 }
 
 #define FPGRAY_REG_ATTR(name, word)					\
@@ -42,11 +41,10 @@ static ssize_t stats_show(struct device *dev, struct device_attribute *attr,
 	struct fpgray_card *c = dev_get_drvdata(dev);
 	struct fpgray_stats s;
 
-	/* a consistent snapshot: the counters change under xfer_lock */
-	if (mutex_lock_interruptible(&c->xfer_lock))
-		return -EINTR;
+	/* a consistent snapshot that never waits for a transfer */
+	spin_lock(&c->stats_lock);
 	s = c->stats;
-	mutex_unlock(&c->xfer_lock);
+	spin_unlock(&c->stats_lock);
 	return sysfs_emit(buf,
 			  "transfers %llu\nblocks_in %llu\nblocks_out %llu\ntimeouts %llu\ninterrupted %llu\nerrors %llu\n",
 			  s.transfers, s.blocks_in, s.blocks_out, s.timeouts,

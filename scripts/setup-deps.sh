@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian packages the build and tests need, once: packages that
 # are already installed are not touched, and apt-get runs only if something
-# is missing. Usage: scripts/setup-deps.sh [host|qemu|vm|all]
+# is missing. Usage: scripts/setup-deps.sh [host|qemu|vm|kernel|all]
 set -euo pipefail
 
 host_pkgs=(build-essential cmake ninja-build pkg-config
@@ -14,14 +14,17 @@ host_pkgs=(build-essential cmake ninja-build pkg-config
 qemu_pkgs=(dpkg-dev meson ninja-build pkg-config python3 libglib2.0-dev
   libpixman-1-dev zlib1g-dev libfdt-dev seabios qemu-system-data)
 vm_pkgs=(busybox-static cpio xz-utils kmod linux-headers-amd64)
+# the debug guest kernel (tests/vm/kernel/build.sh) from Debian's source
+kernel_pkgs=(linux-source-6.1 build-essential flex bison bc libelf-dev xz-utils)
 
 want=()
 case "${1:-host}" in
   host) want=("${host_pkgs[@]}") ;;
   qemu) want=("${qemu_pkgs[@]}") ;;
   vm) want=("${vm_pkgs[@]}") ;;
-  all) want=("${host_pkgs[@]}" "${qemu_pkgs[@]}" "${vm_pkgs[@]}") ;;
-  *) echo "usage: $0 [host|qemu|vm|all]" >&2; exit 2 ;;
+  kernel) want=("${kernel_pkgs[@]}") ;;
+  all) want=("${host_pkgs[@]}" "${qemu_pkgs[@]}" "${vm_pkgs[@]}" "${kernel_pkgs[@]}") ;;
+  *) echo "usage: $0 [host|qemu|vm|kernel|all]" >&2; exit 2 ;;
 esac
 
 missing=()

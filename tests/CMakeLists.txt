@@ -43,6 +43,7 @@ set_target_properties(fpgray-qtest-data PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 # the driver's test program, run in the guest (tests/vm)
 add_executable(fpgray-drvtest vm/drvtest/fpgray_drvtest.c)
 target_include_directories(fpgray-drvtest PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(fpgray-drvtest PRIVATE Threads::Threads)
 set_target_properties(fpgray-drvtest PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/vm)
 add_executable(fpgray-stack-bench bench/fpgray_stack_bench.cpp support/embree_oracle.cpp)
 target_link_libraries(fpgray-stack-bench PRIVATE fpgray fpgray_test_support embree)

@@ -7,7 +7,11 @@
 #   BIN          host programs copied into the guest (with their libraries)
 # The serial console goes to BUILD_DIR/vm/NAME.log; a hung guest is killed
 # after $FPGRAY_VM_TIMEOUT seconds (default 600). Prints
-# "vm NAME (ACCEL): N passed, N failed".
+# "vm NAME (ACCEL): N passed, N failed (KERNEL kernel)".
+#   FPGRAY_VM_KERNEL=stock  Debian's kernel (tests/vm/prepare.sh; default)
+#   FPGRAY_VM_KERNEL=debug  the debug kernel (make kernel-debug: KASAN,
+#                           lockdep, DMA-API debugging, kmemleak, page
+#                           poisoning on); give BIN the module built for it
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=$1 name=$2 devices=$3
@@ -19,6 +23,13 @@ while [ $# -gt 0 ]; do
 done
 vm=$build/vm
 qemu=$build/qemu/qemu-system-x86_64
+kname=${FPGRAY_VM_KERNEL:-stock}
+case "$kname" in
+  stock) kernel=$vm/vmlinux kappend="" ;;
+  debug) kernel=$vm/vmlinux-debug kappend="page_poison=1" ;;
+  *) echo "boot.sh: FPGRAY_VM_KERNEL=$kname: stock or debug" >&2; exit 2 ;;
+esac
+[ -f "$kernel" ] || { echo "boot.sh: no $kernel (make vm-prepare / kernel-debug)" >&2; exit 2; }
 timeout_s=${FPGRAY_VM_TIMEOUT:-600}
 
 img=$(mktemp -d)
@@ -52,6 +63,7 @@ for t in "${tests[@]}"; do
   cp "$t" "$img/tests/$(printf %02d "$i")-$(basename "$t")"
 done
 cp "$root/tests/vm/guest/init" "$img/init"
+cp "$root/tests/vm/guest/run-tests.sh" "$img/run-tests.sh"
 chmod +x "$img/init"
 (cd "$img" && find . | cpio -o -H newc --quiet) > "$vm/$name.cpio"
 
@@ -78,17 +90,19 @@ if [ -n "${FPGRAY_VM_INTERACTIVE:-}" ]; then
   # shellcheck disable=SC2086
   exec "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults -machine q35 \
     -accel "$accel" $cpu -smp 2 -m 1024M -nographic -no-reboot -serial mon:stdio \
-    -kernel "$vm/vmlinux" -initrd "$vm/$name.cpio" \
-    -append "console=ttyS0 panic=-1 quiet fpgray.shell=1" \
+    -kernel "$kernel" -initrd "$vm/$name.cpio" \
+    -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend fpgray.shell=1" \
     -device isa-debug-exit,iobase=0xf4,iosize=0x04 $devices
 fi
 log=$vm/$name.log
+# no_timer_check: under TCG on a loaded host the kernel's check of the
+# IO-APIC timer can fail and panic the boot; the emulated timer is fine
 set +e
 # shellcheck disable=SC2086
 timeout "$timeout_s" "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults \
   -machine q35 -accel "$accel" $cpu -smp 2 -m 1024M -nographic -no-reboot -serial stdio \
-  -kernel "$vm/vmlinux" -initrd "$vm/$name.cpio" \
-  -append "console=ttyS0 panic=-1 quiet ${FPGRAY_VM_APPEND:-} ${FPGRAY_VM_SHOW:+fpgray.show=1}" \
+  -kernel "$kernel" -initrd "$vm/$name.cpio" \
+  -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend ${FPGRAY_VM_APPEND:-} ${FPGRAY_VM_SHOW:+fpgray.show=1}" \
   -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
   -qmp "unix:$vm/$name.qmp,server=on,wait=off" $devices > "$log" 2>&1
 rc=$?
@@ -103,8 +117,8 @@ fi
 result=$(grep -a '^GUEST-RESULT' "$log" | tail -n 1 | sed 's/^GUEST-RESULT //')
 if [ -z "$result" ]; then
   tail -n 30 "$log"
-  echo "vm $name ($accel): 0 passed, 1 failed"
+  echo "vm $name ($accel): 0 passed, 1 failed ($kname kernel)"
   exit 1
 fi
-echo "vm $name ($accel): $result"
+echo "vm $name ($accel): $result ($kname kernel)"
 case "$result" in *" 0 failed"*) exit 0 ;; *) grep -a -A30 '^GUEST-FAIL' "$log" | head -60; exit 1 ;; esac

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # device_del during a transfer: the guest starts a long transfer and says
 # so on the console; the host then removes the card through QMP. The
-# transfer must end with -ENODEV, the kernel must stay clean.
+# transfer must end with -ENODEV, the kernel must stay clean. The guest
+# kernel is FPGRAY_VM_KERNEL's (boot.sh); give the module built for it.
 # usage: tests/vm/device-del.sh BUILD_DIR GUEST_PROGRAMS...
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -35,7 +36,12 @@ PY
 ) > "$vm/device-del.qmp.log" 2>&1 &
 helper=$!
 cat > "$vm/hold.sh" <<'EOS'
-# a transfer runs while the host unplugs the card
+# a transfer runs while the host unplugs the card, and sysfs readers read
+# every attribute all along (remove() must not deadlock against them)
+dev=/sys/class/fpgray/fpgray0
+( while [ -e $dev ]; do
+    for a in functions resets finished error ram_lines stats; do cat $dev/$a > /dev/null 2>&1; done
+  done ) &
 fpgray-drvtest hold > /tmp/h 2>&1 &
 sleep 1
 echo FPGRAY-HOLD-READY > /dev/console

@@ -1,0 +1,35 @@
+# The debug guest kernel and the driver built against it (tests/vm/kernel).
+# Cold: one kernel build (allnoconfig + tests/vm/kernel/debug.config), cached
+# in ~/.cache/fpgray/kernel-debug-<key>; warm: a check of the cache.
+.PHONY: kernel-debug driver-debug test-guest-runner
+
+VM_DIR          = $(abspath $(BUILD))/vm
+DRIVER_DEBUG    = $(abspath $(BUILD))/driver-debug
+DRIVER_KO_DEBUG = $(DRIVER_DEBUG)/fpgray.ko
+
+kernel-debug:
+	@mkdir -p $(VM_DIR)
+	@d=$$(tests/vm/kernel/build.sh) && ln -sfn $$d/vmlinux $(VM_DIR)/vmlinux-debug && \
+	  ln -sfn $$d/kdir $(VM_DIR)/kdir-debug && echo "kernel-debug: $$d"
+
+# kbuild writes its objects beside the sources: a copy of driver/ per kernel
+driver-debug: kernel-debug
+	@mkdir -p $(DRIVER_DEBUG)/include
+	@cp -p driver/*.c driver/*.h driver/Kbuild driver/Makefile $(DRIVER_DEBUG)/
+	@ln -sfn $(CURDIR)/include/fpgray $(DRIVER_DEBUG)/include/fpgray
+	$(MAKE) -C $(DRIVER_DEBUG) KDIR=$(VM_DIR)/kdir-debug
+
+# the guest's test runner fails a failing test, also with fpgray.show=1
+test-guest-runner:
+	tests/vm/runner-test.sh
+
+TEST_STAGES += test-guest-runner
+
+# guest ioctl fuzzing for longer: make fuzz-guest FUZZ_SEED=7 FUZZ_N=20000
+FUZZ_SEED ?= 1
+FUZZ_N    ?= 20000
+.PHONY: fuzz-guest
+fuzz-guest: driver-debug vm-prepare
+	FPGRAY_VM_KERNEL=debug FPGRAY_VM_TIMEOUT=3600 FPGRAY_VM_APPEND=fpgray.fuzz=$(FUZZ_SEED),$(FUZZ_N) \
+	  tests/vm/boot.sh $(BUILD) fuzz-guest "-device fpgray" $(G)/10-driver-load.sh \
+	  $(G)/29-ioctl-fuzz.sh $(G)/50-library-suite.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)

@@ -1,0 +1,1 @@
+fpgray-drvtest policy

@@ -1,0 +1,7 @@
+# seeded random ioctls, valid and not, from 2 processes x 3 threads, with
+# signals and unmaps meanwhile; the library suite runs after this one.
+# fpgray.fuzz=SEED,N on the command line (make fuzz-guest) overrides 1,600.
+arg=$(sed -n 's/.*fpgray\.fuzz=\([^ ]*\).*/\1/p' /proc/cmdline)
+seed=${arg%%,*}
+n=${arg#*,}
+fpgray-drvtest fuzz "${seed:-1}" "${n:-600}"
