@@ -9,7 +9,7 @@ DRIVER_KO_DEBUG = $(DRIVER_DEBUG)/fpgray.ko
 
 kernel-debug:
 	@mkdir -p $(VM_DIR)
-	@d=$$(tests/vm/kernel/build.sh) && ln -sfn $$d/vmlinux $(VM_DIR)/vmlinux-debug && \
+	@d=$$(tests/vm/kernel/build.sh) && ln -sfn $$d/bzImage $(VM_DIR)/bzImage-debug && \
 	  ln -sfn $$d/kdir $(VM_DIR)/kdir-debug && echo "kernel-debug: $$d"
 
 # kbuild writes its objects beside the sources: a copy of driver/ per kernel

@@ -26,7 +26,7 @@ qemu=$build/qemu/qemu-system-x86_64
 kname=${FPGRAY_VM_KERNEL:-stock}
 case "$kname" in
   stock) kernel=$vm/vmlinux kappend="" ;;
-  debug) kernel=$vm/vmlinux-debug kappend="page_poison=1" ;;
+  debug) kernel=$vm/bzImage-debug kappend="page_poison=1" ;;
   *) echo "boot.sh: FPGRAY_VM_KERNEL=$kname: stock or debug" >&2; exit 2 ;;
 esac
 [ -f "$kernel" ] || { echo "boot.sh: no $kernel (make vm-prepare / kernel-debug)" >&2; exit 2; }
@@ -114,7 +114,7 @@ grep -E '^GUEST-(PASS|FAIL)' "$log" | sed "s/^/  vm $name: /" || true
 if [ -n "${FPGRAY_VM_SHOW:-}" ]; then
   sed -n '/FPGRAY-GUEST-START/,/^GUEST-RESULT/p' "$log" | grep -av 'GUEST-' || true
 fi
-result=$(grep -a '^GUEST-RESULT' "$log" | tail -n 1 | sed 's/^GUEST-RESULT //')
+result=$(grep -a '^GUEST-RESULT' "$log" | tail -n 1 | sed 's/^GUEST-RESULT //' || true)
 if [ -z "$result" ]; then
   tail -n 30 "$log"
   echo "vm $name ($accel): 0 passed, 1 failed ($kname kernel)"

@@ -6,8 +6,10 @@
 # so a fresh clone on the same machine reuses it; it is built in a temporary
 # directory and renamed into place, so a half-built cache is never used.
 #   tests/vm/kernel/build.sh  -> prints the cache directory, which holds
-#   vmlinux (ELF, PVH entry: boot.sh boots it) and kdir/ (a tree usable as
-#   KDIR for building the driver against this kernel)
+#   bzImage (what boot.sh boots: 6.1's PVH entry runs KASAN-instrumented
+#   code before the shadow exists and triple-faults, the bzImage entry does
+#   not), vmlinux (symbols for reports) and kdir/ (a tree usable as KDIR for
+#   building the driver against this kernel)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../.." && pwd)
@@ -20,7 +22,7 @@ key=$( (cat "$here/debug.config"; echo "$recipe $ver"; gcc --version | head -n 1
   sha256sum | cut -c1-16)
 cache=${FPGRAY_CACHE:-$HOME/.cache/fpgray}
 out=$cache/kernel-debug-$key
-if [ -f "$out/vmlinux" ] && [ -f "$out/kdir/Module.symvers" ]; then
+if [ -f "$out/bzImage" ] && [ -f "$out/vmlinux" ] && [ -f "$out/kdir/Module.symvers" ]; then
   echo "$out"
   exit 0
 fi
@@ -54,7 +56,7 @@ while IFS= read -r line; do
   fi
 done < "$here/debug.config"
 [ "$bad" -eq 0 ] || exit 1
-if ! make -C "$k" -j"$jobs" vmlinux modules_prepare >> "$log" 2>&1 ||
+if ! make -C "$k" -j"$jobs" vmlinux bzImage modules_prepare >> "$log" 2>&1 ||
    ! make -C "$k" -j"$jobs" modules >> "$log" 2>&1; then
   tail -n 40 "$log" >&2
   echo "kernel: build failed (log kept in $tmp.log)" >&2
@@ -62,6 +64,7 @@ if ! make -C "$k" -j"$jobs" vmlinux modules_prepare >> "$log" 2>&1 ||
   exit 1
 fi
 cp "$k/vmlinux" "$tmp/vmlinux"
+cp "$k/arch/x86/boot/bzImage" "$tmp/bzImage"
 # keep what an external module build reads (headers, scripts, objtool,
 # Module.symvers, .config); drop the objects
 find "$k" -name '*.o' ! -path "$k/scripts/*" ! -path "$k/tools/*" -delete
@@ -69,6 +72,7 @@ rm -f "$k/vmlinux" "$k/vmlinux.a" "$k/arch/x86/boot/compressed/vmlinux"
 echo "$(( $(date +%s) - start )) s on $(nproc) cores, -j$jobs" > "$tmp/build-time"
 mv "$log" "$tmp/build.log.done"
 trap - EXIT
+rm -rf "$out"	# an incomplete one (an older recipe)
 mv -T "$tmp" "$out" 2>/dev/null || { rm -rf "$tmp"; }
 echo "kernel: built in $(cat "$out/build-time")" >&2
 echo "$out"
