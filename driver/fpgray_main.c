@@ -170,6 +170,16 @@ static int fpgray_probe(struct pci_dev *pdev, const struct pci_device_id *id)
 
 	/* from here on the card may DMA: every error path stops it again */
 	fpgray_dma_setup_engine(c);
+	/*
+	 * A card its previous driver left mid-transfer (removed with a command
+	 * half sent) would take our first command block as units: reset it.
+	 */
+	if (fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_STATUS)) &
+	    (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING | FPG_STATUS_STALLED) ||
+	    fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_FINISHED))) {
+		dev_info(&pdev->dev, "card busy from before: resetting it\n");
+		fpgray_reset_card(c);
+	}
 	c->cdev = cdev_alloc();
 	if (!c->cdev) {
 		ret = -ENOMEM;

@@ -73,8 +73,11 @@ static int pin(struct fpgray_card *c, struct pinned *p, u64 uaddr, u64 bytes,
 		ret = -EFAULT;
 		goto fail;
 	}
-	ret = sg_alloc_table_from_pages(&p->sgt, p->pages, n, offset_in_page(uaddr),
-					bytes, GFP_KERNEL);
+	/* merged runs no longer than the device's segment size (DMA-API) */
+	ret = sg_alloc_table_from_pages_segment(&p->sgt, p->pages, n,
+						offset_in_page(uaddr), bytes,
+						dma_get_max_seg_size(&c->pdev->dev),
+						GFP_KERNEL);
 	if (ret)
 		goto fail;
 	ret = dma_map_sgtable(&c->pdev->dev, &p->sgt, dir, 0);
