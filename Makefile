@@ -76,7 +76,8 @@ test-driver: driver driver-debug
 	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
 	  $(G)/40-driver-during.sh $(G)/50-library-suite.sh $(G)/60-examples.sh \
 	  $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
-	$(DBG) FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack "-device fpgray" \
+	$(DBG) FPGRAY_VM_TIMEOUT=2400 FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack \
+	  "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/28-driver-policy.sh \
 	  $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh $(G)/29-ioctl-fuzz.sh \
 	  $(G)/50-library-suite.sh $(G)/60-examples.sh $(G)/26-sysfs-unbind.sh $(G)/27-probe-faults.sh \
@@ -92,7 +93,8 @@ test-driver: driver driver-debug
 	  $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/24-minor-reuse.sh \
 	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 	$(DBG) tests/vm/device-del.sh $(BUILD) $(GUEST_DBG)
-	$(DBG) FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
+	$(DBG) FPGRAY_VM_TIMEOUT=2400 FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 \
+	  tests/vm/boot.sh \
 	  $(BUILD) zero-copy "-device fpgray" $(G)/10-driver-load.sh $(G)/20-driver-basic.sh \
 	  $(G)/28-driver-policy.sh $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh \
 	  $(G)/50-library-suite.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)

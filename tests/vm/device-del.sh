@@ -52,6 +52,15 @@ grep -q "drvtest hold: 2 passed, 0 failed" /tmp/h || exit 1
 sleep 1
 [ ! -e /dev/fpgray0 ] || { echo "/dev/fpgray0 still there"; exit 1; }
 EOS
+# Linux 6.1's pciehp itself takes reset_lock and pci_rescan_remove_lock in
+# both orders on every hot-unplug: lockdep reports that (not the driver's
+# locks) and then switches itself off. So this run proves no locking;
+# KASAN, DMA-API debugging and kmemleak stay on, and the driver's removal
+# path runs under lockdep through unbind (25-driver-waiters.sh,
+# 26-sysfs-unbind.sh), which calls the same remove().
+if [ "${FPGRAY_VM_KERNEL:-stock}" = debug ]; then
+  export FPGRAY_VM_APPEND="${FPGRAY_VM_APPEND:-} lockdep.prove_locking=0"
+fi
 "$root/tests/vm/boot.sh" "$build" device-del \
   "-global ICH9-LPC.acpi-pci-hotplug-with-bridge-support=off -device pcie-root-port,id=rp0,bus=pcie.0,chassis=1,slot=1 -device fpgray,id=card0,bus=rp0,fault-delay-us=5000" \
   "$root/tests/vm/guest/10-driver-load.sh" "$vm/hold.sh" "$root/tests/vm/guest/99-dmesg-clean.sh" -- "$@"
