@@ -69,18 +69,19 @@ driver: vm-prepare
 	$(MAKE) -C driver KDIR=$(KDIR_GUEST)
 
 # the driver in the guest: the full stack (stock and debug kernel), one VM
-# per fault, two cards, device_del, zero-copy
+# per fault, two cards, device_del, zero-copy. The library's suite and the
+# examples run on the stock kernel (under TCG they take too long for the
+# debug kernel's budget); every driver test runs on the debug kernel.
 test-driver: driver driver-debug
 	scripts/checkpatch.sh $(BUILD)
 	FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack-stock "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
-	  $(G)/40-driver-during.sh $(G)/50-library-suite.sh $(G)/60-examples.sh \
-	  $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
-	$(DBG) FPGRAY_VM_TIMEOUT=2400 FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack \
-	  "-device fpgray" \
+	  $(G)/40-driver-during.sh $(G)/29-ioctl-fuzz.sh $(G)/50-library-suite.sh \
+	  $(G)/60-examples.sh $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
+	$(DBG) FPGRAY_VM_TIMEOUT=1800 tests/vm/boot.sh $(BUILD) full-stack "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/28-driver-policy.sh \
 	  $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh $(G)/29-ioctl-fuzz.sh \
-	  $(G)/50-library-suite.sh $(G)/60-examples.sh $(G)/26-sysfs-unbind.sh $(G)/27-probe-faults.sh \
+	  $(G)/20-driver-basic.sh $(G)/26-sysfs-unbind.sh $(G)/27-probe-faults.sh \
 	  $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 	$(DBG) tests/vm/boot.sh $(BUILD) hung-card "-device fpgray,fault-hang=on" \
 	  $(G)/10-driver-load.sh $(G)/21-driver-timeout.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
@@ -93,11 +94,13 @@ test-driver: driver driver-debug
 	  $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/24-minor-reuse.sh \
 	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 	$(DBG) tests/vm/device-del.sh $(BUILD) $(GUEST_DBG)
-	$(DBG) FPGRAY_VM_TIMEOUT=2400 FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 \
-	  tests/vm/boot.sh \
+	$(DBG) FPGRAY_VM_TIMEOUT=1800 FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
 	  $(BUILD) zero-copy "-device fpgray" $(G)/10-driver-load.sh $(G)/20-driver-basic.sh \
 	  $(G)/28-driver-policy.sh $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh \
-	  $(G)/50-library-suite.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
+	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
+	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
+	  $(BUILD) zero-copy-stock "-device fpgray" $(G)/10-driver-load.sh $(G)/50-library-suite.sh \
+	  $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
 
 # an interactive guest with one card, for driver work (leave: poweroff -f);
 # FPGRAY_VM_KERNEL=debug boots the debug kernel (then: make vm-debug)

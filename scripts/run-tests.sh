@@ -10,7 +10,7 @@ stages=("$@")
 [ ${#stages[@]} -gt 0 ] || stages=(test-host test-asan test-qemu test-vm test-driver)
 mkdir -p "$build"
 log=$build/test.log
-make --no-print-directory "${stages[@]}" 2>&1 | tee "$log"
+make --no-print-directory -k "${stages[@]}" 2>&1 | tee "$log"
 rc=${PIPESTATUS[0]}
 pass=0 fail=0
 while read -r p f; do
