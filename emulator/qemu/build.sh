@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Build qemu-system-x86_64 with the FPGRay device from Debian's qemu source
-# package. The project's sources are linked (not copied) into the tree, so
-# an edit rebuilds in seconds; the tree and the build live under
-# build/qemu/ and are reused while the source package version is the same.
-# Nothing is downloaded except through apt.
+# package. The source tree and its build live in the cache,
+# ${FPGRAY_CACHE:-~/.cache/fpgray}/qemu-<source package version>, shared by
+# every checkout (a cold build is 1500 compile steps; fresh clones then
+# recompile only the device and the card model). The checkout's sources are
+# linked (not copied) into the tree, so an edit rebuilds in seconds; a lock
+# keeps two checkouts from building at once. BUILD_DIR gets links to the
+# binaries. Nothing is downloaded except through apt.
 #
 # usage: emulator/qemu/build.sh [BUILD_DIR]   (default: build/qemu)
 # prints the path of the qemu-system-x86_64 it built on its last line.
@@ -31,21 +34,27 @@ fi
 ver=$(apt-cache showsrc qemu | sed -n 's/^Version: //p' | sort -V | tail -n 1)
 [ -n "$ver" ] || { echo "build.sh: no qemu source package found" >&2; exit 1; }
 vdir=${ver#*:}   # no epoch: configure refuses colons in paths
-tree="$out/src-$vdir"
-bld="$out/build-$vdir"
+cache=${FPGRAY_CACHE:-$HOME/.cache/fpgray}/qemu-$vdir
+mkdir -p "$cache"
+exec 9> "$cache/.lock"
+flock 9
+tree="$cache/src-$vdir"
+bld="$cache/build-$vdir"
 
 if [ ! -f "$tree/.fpgray-extracted" ]; then
   echo "build.sh: fetching qemu $ver source" >&2
-  rm -rf "$out/dl" "$tree"
-  mkdir -p "$out/dl"
-  (cd "$out/dl" && apt-get source --download-only "qemu=$ver" >&2)
-  dpkg-source -x "$out"/dl/qemu_*.dsc "$tree" >&2
+  rm -rf "$cache/dl" "$tree" "$bld"
+  mkdir -p "$cache/dl"
+  (cd "$cache/dl" && apt-get source --download-only "qemu=$ver" >&2)
+  dpkg-source -x "$cache"/dl/qemu_*.dsc "$tree" >&2
   touch "$tree/.fpgray-extracted"
 fi
 
-# link the device, the card model and the qtest into the tree
+# link the device, the card model and the qtest into the tree (the links
+# of a file since removed from the checkout go)
 misc="$tree/hw/misc"
 ln -sfn "$root/emulator/qemu/fpgray.c" "$misc/fpgray.c"
+rm -rf "$misc/fpgray_core"
 mkdir -p "$misc/fpgray_core"
 for f in "$root"/emulator/core/*.[ch]; do ln -sfn "$f" "$misc/fpgray_core/"; done
 ln -sfn "$root/include/fpgray" "$misc/fpgray_core/fpgray"

@@ -40,10 +40,9 @@ fi
 
 "$root/scripts/setup-deps.sh" fuzz >&2
 # the same tree emulator/qemu/build.sh extracts (and links our sources into)
-FPGRAY_QEMU_PREPARE_ONLY=1 "$root/emulator/qemu/build.sh" "$build/qemu" >&2
+tree=$(FPGRAY_QEMU_PREPARE_ONLY=1 "$root/emulator/qemu/build.sh" "$build/qemu" | tail -n 1)
 ver=$(apt-cache showsrc qemu | sed -n 's/^Version: //p' | sort -V | tail -n 1)
 vdir=${ver#*:}
-tree="$build/qemu/src-$vdir"
 key=$( { echo "$ver"; echo "${config[*]}"; cat "$0";
          cat "$root"/emulator/qemu/fpgray.c "$root"/emulator/qemu/build.sh \
              "$root"/emulator/core/*.[ch] "$root"/include/fpgray/*.h; } |
