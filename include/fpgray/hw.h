@@ -95,40 +95,42 @@ typedef uint64_t fpg_u64;
 
 /*
  * The card's clock (docs/timing.md): registers of a timed card (a design
- * given by the emu:design= option or the QEMU design= property). An
- * untimed card reads them as the empty word. FPG_REG_TM_STATUS and the
- * cycle counters exist on every timed design; the rest only on the thesis'
- * "s" designs (statistics, thesis 5.3.1-5.3.2), else the empty word.
- * Averages are in 1/100 cycle, rates in 1/100 percent; counters saturate.
+ * given by the in-process card's emu:design= option; the QEMU device is
+ * untimed). An untimed card reads them as the empty word.
+ * FPG_REG_TM_STATUS and the cycle counters exist on every timed design; the
+ * rest only on the thesis' "s" designs (statistics, thesis 5.3.1-5.3.2),
+ * else the empty word. Averages are in 1/100 cycle, rates in 1/100 percent;
+ * counters saturate. All are read-only except FPG_REG_TM_RAY_SELECT.
+ *
+ * CYCLES_LO/HI: card cycles (100 MHz) since reset; read LO first, HI is
+ * latched. LAST_CYCLES: the last KdINT-family transfer, PCIe side included;
+ * LAST_KD: its kdintersect part, first ray in to last ray out. RAW_AVG and
+ * OUT_AVG: mean raw and theoretical-output latency of the last 2048 rays.
+ * CACHE_LAT and RAM_LAT: mean fetch latency (request to data) of cache hits
+ * and of data from RAM. HIT_AVG: mean of the fetchers' hit rates over their
+ * last 2048 requests. RAY_SELECT: index of a ray in the last batch; RAY_OPS:
+ * 8 words for it: t, i, nf, nfp, pf, l, c (thesis 5.3.4) and its latency in
+ * cycles. FETCHER: one word per fetcher (up to 64), FPG_TM_FETCHER_* fields.
  */
 #define FPG_REG_TM_BASE          131136u
-#define FPG_REG_TM_STATUS        131136u /* RO FPG_TM_STATUS_* */
-#define FPG_REG_TM_CYCLES_LO     131137u /* RO card cycles (100 MHz) since reset */
-#define FPG_REG_TM_CYCLES_HI     131138u /*    (read LO first, HI is latched) */
-#define FPG_REG_TM_LAST_CYCLES   131139u /* RO cycles of the last KdINT-family
-                                          *    transfer, PCIe side included */
-#define FPG_REG_TM_LAST_KD       131140u /* RO its kdintersect cycles: first ray
-                                          *    in to last ray out */
-#define FPG_REG_TM_RAW_AVG       131141u /* RO mean raw kdintersect latency of
-                                          *    the last 2048 rays (1/100 cycle) */
-#define FPG_REG_TM_OUT_AVG       131142u /* RO mean theoretical output latency
-                                          *    of the last 2048 rays (1/100 cycle) */
-#define FPG_REG_TM_CACHE_LAT     131143u /* RO mean fetch latency, cache hits
-                                          *    (request to data, 1/100 cycle) */
-#define FPG_REG_TM_RAM_LAT       131144u /* RO the same for data from RAM */
-#define FPG_REG_TM_IN_FLIGHT     131145u /* RO most rays in flight at once */
-#define FPG_REG_TM_NEWRAY_STALLS 131146u /* RO cycles the input waited: newray full */
-#define FPG_REG_TM_STACK_STALLS  131147u /* RO cycles newray waited for a stack */
-#define FPG_REG_TM_FETCH_STALLS  131148u /* RO cycles fetchers refused a request */
-#define FPG_REG_TM_FETCHERS      131149u /* RO number of fetchers (below) */
-#define FPG_REG_TM_HIT_AVG       131150u /* RO mean of the fetchers' hit rates
-                                          *    over their last 2048 requests */
-#define FPG_REG_TM_RAY_SELECT    131151u /* RW index of a ray in the last batch */
-#define FPG_REG_TM_RAY_OPS       131152u /* RO 8 words for the selected ray:
-                                          *    t, i, nf, nfp, pf, l, c (thesis
-                                          *    5.3.4), latency in cycles */
-#define FPG_REG_TM_FETCHER       131160u /* RO one word per fetcher (up to 64):
-                                          *    FPG_TM_FETCHER_* fields */
+#define FPG_REG_TM_STATUS        131136u /* FPG_TM_STATUS_* */
+#define FPG_REG_TM_CYCLES_LO     131137u
+#define FPG_REG_TM_CYCLES_HI     131138u
+#define FPG_REG_TM_LAST_CYCLES   131139u
+#define FPG_REG_TM_LAST_KD       131140u
+#define FPG_REG_TM_RAW_AVG       131141u
+#define FPG_REG_TM_OUT_AVG       131142u
+#define FPG_REG_TM_CACHE_LAT     131143u
+#define FPG_REG_TM_RAM_LAT       131144u
+#define FPG_REG_TM_IN_FLIGHT     131145u /* most rays in flight at once */
+#define FPG_REG_TM_NEWRAY_STALLS 131146u /* cycles the input waited: newray full */
+#define FPG_REG_TM_STACK_STALLS  131147u /* cycles newray waited for a stack */
+#define FPG_REG_TM_FETCH_STALLS  131148u /* cycles fetchers refused a request */
+#define FPG_REG_TM_FETCHERS      131149u /* number of fetchers */
+#define FPG_REG_TM_HIT_AVG       131150u
+#define FPG_REG_TM_RAY_SELECT    131151u /* RW */
+#define FPG_REG_TM_RAY_OPS       131152u /* 8 words */
+#define FPG_REG_TM_FETCHER       131160u /* 64 words */
 #define FPG_REG_TM_LAST          (FPG_REG_TM_FETCHER + 63u)
 
 #define FPG_TM_STATUS_TIMED      (1u << 0)
