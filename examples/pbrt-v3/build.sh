@@ -80,11 +80,11 @@ build_pbrt() {
   done
   if [ ! -f "$work/obj/build.ninja" ]; then
     cmake -S "$work/pbrt-v3" -B "$work/obj" "${cmake_flags[@]}" \
-      "-DFPGRAY_INCLUDE_DIRS=$repo/api/include;$repo/include" > "$work/cmake.log" ||
+      "-DFPGRAY_INCLUDE_DIRS=$repo/api/include;$release/api/include;$repo/include" > "$work/cmake.log" ||
       die "cmake failed, see $work/cmake.log"
   else
     # new sources under a glob and the include path need a fresh configure
-    cmake "$work/obj" "-DFPGRAY_INCLUDE_DIRS=$repo/api/include;$repo/include" \
+    cmake "$work/obj" "-DFPGRAY_INCLUDE_DIRS=$repo/api/include;$release/api/include;$repo/include" \
       > "$work/cmake.log" || die "cmake failed, see $work/cmake.log"
   fi
   echo "pbrt build: compiling pbrt (about 6 minutes on 2 idle cores)"
