@@ -51,7 +51,7 @@ done < <(sed -n '/^## The examples/,/^## /p' "$root/README.md" | sed -n '/^```sh
 [ "$n" -gt 0 ] || { fail=$((fail + 1)); echo "  FAIL README has no examples block"; }
 # the default bunny sits where the hello programs aim: the two rays at it
 # hit at the distances they have on ../shared's bunny, the others miss
-run hello-default-bunny "build/release/examples/hello/hello_thesis | tr '\\n' ' ' | grep -q 'ray 100: hit triangle [0-9]* at t=0.88922.*ray 101: hit triangle [0-9]* at t=1.08073.*ray 102: miss.*ray 103: miss'"
+run hello-default-bunny "FPGRAY_DEVICE=emu build/release/examples/hello/hello_thesis | tr '\\n' ' ' | grep -q 'ray 100: hit triangle [0-9]* at t=0.88922.*ray 101: hit triangle [0-9]* at t=1.08073.*ray 102: miss.*ray 103: miss'"
 run synthbench-plots "test -s synthbench.png && test -s synthbench.svg && test -s synthbench.csv"
 echo "stage test-bare-clone: $pass passed, $fail failed"
 [ "$fail" = 0 ]
