@@ -147,7 +147,11 @@ static long ioctl_read_reg(struct fpgray_card *c, void __user *arg)
 
 	if (copy_from_user(&r, arg, sizeof(r)))
 		return -EFAULT;
-	if (r.rsvd || r.word < FPG_REG_WORD_BASE || r.word > FPG_REG_LAST)
+	/*
+	 * FPGRayIF's registers and the timing block after them (an untimed
+	 * card answers the empty word there)
+	 */
+	if (r.rsvd || r.word < FPG_REG_WORD_BASE || r.word > FPG_REG_TM_LAST)
 		return -EINVAL;
 	/* no lock: register reads work while a transfer runs */
 	r.value = fpgray_rd(c, FPG_REG_OFFSET(r.word));

@@ -282,6 +282,11 @@ static void test_basic(void)
 	r.word = 5;
 	r.rsvd = 0;
 	CHECK(ioctl(fd, FPGRAY_IOC_READ_REG, &r) == -1 && errno == EINVAL, "bad register");
+	r.word = FPG_REG_TM_LAST + 1;
+	CHECK(ioctl(fd, FPGRAY_IOC_READ_REG, &r) == -1 && errno == EINVAL,
+	      "register past the timing block");
+	/* the timing registers are readable; an untimed card answers empty */
+	CHECK(reg(fd, FPG_REG_TM_STATUS) == FPG_EMPTY_WORD, "timing status of an untimed card");
 	CHECK(ioctl(fd, FPGRAY_IOC_RUN) == -1 && errno == EINVAL, "run before configure");
 
 	/* the thesis' two-step form */
