@@ -105,8 +105,8 @@ void draw(const std::string &path, const std::string &script)
     pid_t pid;
     const int err = posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ);
     if (err)
-        throw std::runtime_error(std::string("cannot run gnuplot (") + std::strerror(err) +
-                                 "): the plots need it, e.g. Debian's gnuplot-nox");
+        throw NoPlotter(std::string("cannot run gnuplot (") + std::strerror(err) +
+                        "): the plots need it, e.g. Debian's gnuplot-nox");
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
         if (errno != EINTR)

@@ -7,10 +7,18 @@
 #ifndef FPGRAY_EXAMPLES_PLOT_HPP
 #define FPGRAY_EXAMPLES_PLOT_HPP
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace fpgex {
+
+// Thrown when gnuplot cannot be started (not installed): the data (CSV and
+// the .gp script) is written all the same, so a caller may go on without
+// the picture. Every other failure is a plain std::runtime_error.
+struct NoPlotter : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
 
 struct Series {
     std::string label;

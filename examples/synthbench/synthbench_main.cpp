@@ -215,9 +215,15 @@ int main(int argc, char **argv)
                                       {4, "Embree rtcIntersect1", {30, 90, 200}}};
         if (timed)
             lines.push_back({5, "FPGRay card time (cycle model)", {40, 150, 60}});
-        plot_csv(csv, plot, "Throughput against batch size", "rays per batch",
-                 "throughput [krays/s]", lines);
-        std::printf("wrote %s and %s\n", csv.c_str(), plot.c_str());
+        // the CSV is the result; a machine without gnuplot (a card's guest)
+        // still gets it and the verification, and is told why no plot
+        try {
+            plot_csv(csv, plot, "Throughput against batch size", "rays per batch",
+                     "throughput [krays/s]", lines);
+            std::printf("wrote %s and %s\n", csv.c_str(), plot.c_str());
+        } catch (const NoPlotter &e) {
+            std::printf("wrote %s; no plot: %s\n", csv.c_str(), e.what());
+        }
         for (const auto &f : total.failures)
             std::printf("FAILED %s\n", f.c_str());
         std::printf("verified %llu rays: %llu ties, %llu failed\n", (unsigned long long)total.checked,
