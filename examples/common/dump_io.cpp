@@ -54,4 +54,19 @@ void write_rays(const std::string &path, const RayFile &r)
         throw std::runtime_error(path + ": write failed");
 }
 
+std::vector<fpgray::Ray> wrapped_rays(const RayFile &f, size_t extra)
+{
+    const size_t n = f.records.size();
+    std::vector<fpgray::Ray> rays(n ? n + extra : 0);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const DumpRecord &r = f.records[i % n];
+        for (int k = 0; k < 3; ++k) {
+            rays[i].org[k] = r.org[k];
+            rays[i].dir[k] = r.dir[k];
+        }
+        rays[i].tmax = r.tfar;
+    }
+    return rays;
+}
+
 }  // namespace fpgex

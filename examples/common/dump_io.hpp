@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <fpgray/fpgray.hpp>
+
 namespace fpgex {
 
 struct DumpRecord {
@@ -27,6 +29,10 @@ struct RayFile {
 // Throw std::runtime_error with the file name and the reason.
 RayFile read_rays(const std::string &path);
 void write_rays(const std::string &path, const RayFile &f);
+// The file's rays as the library takes them, followed by its first `extra`
+// rays again, so that a batch of up to `extra` rays starting at any ray is
+// contiguous (the thesis' method: each batch starts one ray further on).
+std::vector<fpgray::Ray> wrapped_rays(const RayFile &f, size_t extra);
 
 }  // namespace fpgex
 

@@ -193,15 +193,7 @@ int main(int argc, char **argv)
         const size_t n = rf.records.size();
         const size_t bmax = *std::max_element(sweep.begin(), sweep.end());
         // the rays twice over, so that a batch starting anywhere is contiguous
-        std::vector<fpgray::Ray> rays(n + bmax);
-        for (size_t i = 0; i < rays.size(); ++i) {
-            const DumpRecord &r = rf.records[i % n];
-            for (int k = 0; k < 3; ++k) {
-                rays[i].org[k] = r.org[k];
-                rays[i].dir[k] = r.dir[k];
-            }
-            rays[i].tmax = r.tfar;
-        }
+        const std::vector<fpgray::Ray> rays = wrapped_rays(rf, bmax);
         const auto t0 = std::chrono::steady_clock::now();
         const fpgray::CompiledScene compiled = fpgray::compile_scene(mesh);
         if (!quiet)

@@ -121,15 +121,7 @@ int main(int argc, char **argv)
                     ", the mesh has " + std::to_string(mesh.triangle_count()));
         // the rays twice over, so that a batch starting anywhere is contiguous
         const size_t bmax = *std::max_element(sweep.begin(), sweep.end());
-        std::vector<fpgray::Ray> rays(n + bmax);
-        for (size_t i = 0; i < rays.size(); ++i) {
-            const DumpRecord &r = rf.records[i % n];
-            for (int k = 0; k < 3; ++k) {
-                rays[i].org[k] = r.org[k];
-                rays[i].dir[k] = r.dir[k];
-            }
-            rays[i].tmax = r.tfar;
-        }
+        const std::vector<fpgray::Ray> rays = wrapped_rays(rf, bmax);
 
         fpgray::Device dev(device);
         fpgray::Scene scene = dev.upload(mesh);
