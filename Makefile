@@ -9,7 +9,7 @@ JOBS    ?= $(shell nproc)
 # targets and appends its stage (TEST_STAGES += test-foo)
 TEST_STAGES := test-host test-asan test-qemu test-vm test-driver
 
-.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm test-driver driver vm vm-debug vm-prepare demo bench install clean
+.PHONY: all deps build qemu test test-host test-asan test-qemu test-vm test-driver driver vm vm-debug vm-prepare demo bench bench-core install clean
 
 all: build
 
@@ -118,7 +118,12 @@ test:
 demo: build
 	$(RELEASE)/examples/render/fpgray-render --out $(BUILD)/demo/cornell-bunny.png --compare
 
-bench: build driver
+# every benchmark is a prerequisite of bench (mk/*.mk add theirs) and writes
+# its rows of build/bench/bench.csv (scripts/bench-row.sh, bench_rows.hpp)
+bench: bench-core
+	scripts/bench-collect.sh $(BUILD)/bench
+
+bench-core: build driver
 	mkdir -p $(BUILD)/bench
 	$(RELEASE)/tests/bench/fpgray-bench $(BUILD)/bench
 	FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_SHOW=1 tests/vm/boot.sh $(BUILD) bench "-device fpgray" \
