@@ -8,6 +8,7 @@ set(FPGRAY_API_SOURCES
   src/error.cpp
   src/mesh_io.cpp
   src/kdtree_builder.cpp
+  src/kdtree_sah_builder.cpp
   src/backend_emu.cpp
   src/backend_kernel.cpp
   src/line_allocator.cpp

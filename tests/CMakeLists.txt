@@ -57,3 +57,11 @@ add_executable(fpgray-timing-bench bench/timing_bench.cpp)
 target_include_directories(fpgray-timing-bench PRIVATE ${PROJECT_SOURCE_DIR}/emulator/core)
 target_link_libraries(fpgray-timing-bench PRIVATE fpgray fpgray_test_support)
 set_target_properties(fpgray-timing-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+# make bench: the SAH builder against Embree's high-quality build and the
+# builder before issue 12 (docs/performance.md, section 4)
+add_executable(fpgray-builder-bench bench/builder_bench.cpp api/reference_kdtree_builder.cpp
+  support/embree_oracle.cpp ${PROJECT_SOURCE_DIR}/examples/explore/pbrt_scene.cpp)
+target_compile_options(fpgray-builder-bench PRIVATE -ffp-contract=off -fno-fast-math)
+target_include_directories(fpgray-builder-bench PRIVATE api ${PROJECT_SOURCE_DIR}/examples/explore)
+target_link_libraries(fpgray-builder-bench PRIVATE fpgray fpgray_test_support embree)
+set_target_properties(fpgray-builder-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)

@@ -18,3 +18,15 @@ add_test(NAME install_consumers
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../install/check_install.sh
           ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../install)
 set_tests_properties(install_consumers PROPERTIES LABELS api)
+
+# The fast SAH builder against the builder before issue 12, compiled here as
+# the oracle (issue 12, target 4). The large pbrt-v3 scenes make it long.
+add_executable(test_builder_identity
+  test_builder_identity.cpp
+  reference_kdtree_builder.cpp
+  ${PROJECT_SOURCE_DIR}/examples/explore/pbrt_scene.cpp)
+target_compile_options(test_builder_identity PRIVATE -ffp-contract=off -fno-fast-math)
+target_include_directories(test_builder_identity PRIVATE ${PROJECT_SOURCE_DIR}/examples/explore)
+target_link_libraries(test_builder_identity PRIVATE fpgray fpgray_test_support GTest::gtest_main)
+gtest_discover_tests(test_builder_identity DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "api;builder" TIMEOUT 1200)

@@ -1,0 +1,303 @@
+// SPDX-License-Identifier: MIT
+// pbrt-v3's KdTreeAccel::buildTree (kdtree_sah_builder.hpp), with the same
+// decisions in the same float arithmetic as pbrt, made faster without
+// changing one of them:
+//  - every primitive's six edges are packed once, up front, into 64-bit keys
+//    (kdtree_edge_keys.hpp), so a node's edge array is filled by copying keys
+//    and sorted by std::sort on integers; the order std::sort leaves equal
+//    edges in (which decides the primitive order in the leaves) is the one it
+//    leaves pbrt's BoundEdge array in, as both sorts make the same
+//    comparisons;
+//  - with threads > 1, the above child of a large node is built by another
+//    thread into a tree of its own while this thread builds the below child,
+//    and is spliced in after it: node numbers and primitive-index offsets
+//    shifted, the result identical to one thread's.
+#include "kdtree_sah_builder.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "kdtree_edge_keys.hpp"
+
+namespace fpgray {
+namespace detail {
+namespace {
+
+// Below this many primitives a subtree is not worth a thread of its own.
+constexpr int kForkMinPrims = 2048;
+
+// What every thread of one build reads, and the count of idle threads.
+struct BuildShared {
+    BuildOptions opt;
+    std::vector<EdgeKey> keys;  // primitive p: keys[6p + 2 axis + (0 start, 1 end)]
+    std::atomic<int> spare_threads{0};
+
+    bool take_thread()
+    {
+        int n = spare_threads.load();
+        while (n > 0)
+            if (spare_threads.compare_exchange_weak(n, n - 1))
+                return true;
+        return false;
+    }
+};
+
+// Joins a thread however the scope is left.
+class ThreadJoiner {
+public:
+    explicit ThreadJoiner(std::thread &t) : t_(t) {}
+    ~ThreadJoiner()
+    {
+        if (t_.joinable())
+            t_.join();
+    }
+    ThreadJoiner(const ThreadJoiner &) = delete;
+    ThreadJoiner &operator=(const ThreadJoiner &) = delete;
+
+private:
+    std::thread &t_;
+};
+
+// One thread's part of the tree: a subtree, numbered from its own root, and
+// the scratch arrays pbrt's buildTree uses for it.
+class SubtreeBuilder {
+public:
+    SubtreeBuilder(BuildShared &shared, size_t n_prims, int depth) : sh_(shared)
+    {
+        for (auto &e : edges_)
+            e.reset(new EdgeKey[2 * n_prims]);
+        prims0_.reset(new int[n_prims]);
+        prims1_.reset(new int[size_t(depth + 1) * n_prims]);
+    }
+
+    void build(const Box &bounds, const int *prim_nums, int n_prims, int depth, int bad_refines,
+               int level)
+    {
+        build_tree(0, bounds, prim_nums, n_prims, depth, prims0_.get(), prims1_.get(), bad_refines,
+                   level);
+    }
+
+    std::vector<fpg_node> nodes;
+    std::vector<uint32_t> prim_indices;
+    int deepest = 0;
+
+private:
+    void init_leaf(int node, const int *prim_nums, int np)
+    {
+        fpg_node &nd = nodes[size_t(node)];
+        nd.flags = FPG_NODE_LEAF;
+        nd.nprims = uint32_t(np);
+        if (np == 0) {
+            nd.one_primitive = 0;
+        } else if (np == 1) {
+            nd.one_primitive = uint32_t(prim_nums[0]);
+        } else {
+            nd.primidx_offset = uint32_t(prim_indices.size());
+            prim_indices.insert(prim_indices.end(), prim_nums, prim_nums + np);
+        }
+    }
+
+    // Append a subtree built from node number nodes.size() on.
+    void splice(const SubtreeBuilder &sub)
+    {
+        const uint32_t node_base = uint32_t(nodes.size());
+        const uint32_t index_base = uint32_t(prim_indices.size());
+        nodes.reserve(nodes.size() + sub.nodes.size());
+        for (fpg_node nd : sub.nodes) {
+            if (nd.flags != FPG_NODE_LEAF)
+                nd.above_child += node_base;
+            else if (nd.nprims > 1)
+                nd.primidx_offset += index_base;
+            nodes.push_back(nd);
+        }
+        prim_indices.insert(prim_indices.end(), sub.prim_indices.begin(), sub.prim_indices.end());
+        deepest = std::max(deepest, sub.deepest);
+    }
+
+    // The edges of prim_nums on axis, sorted as pbrt sorts them.
+    EdgeKey *sorted_edges(int axis, const int *prim_nums, int n_prims)
+    {
+        EdgeKey *e = edges_[axis].get();
+        const EdgeKey *keys = sh_.keys.data() + 2 * axis;
+        for (int i = 0; i < n_prims; ++i) {
+            const EdgeKey *k = keys + 6 * size_t(prim_nums[i]);
+            e[2 * i] = k[0];
+            e[2 * i + 1] = k[1];
+        }
+        std::sort(e, e + 2 * n_prims, [](EdgeKey a, EdgeKey b) { return edge_less(a, b); });
+        return e;
+    }
+
+    void build_tree(int node_num, const Box &node_bounds, const int *prim_nums, int n_prims,
+                    int depth, int *prims0, int *prims1, int bad_refines, int level)
+    {
+        if (size_t(node_num) == nodes.size())
+            nodes.push_back(fpg_node{});
+        deepest = std::max(deepest, level);
+        const BuildOptions &opt = sh_.opt;
+        if (n_prims <= opt.max_prims || depth == 0) {
+            init_leaf(node_num, prim_nums, n_prims);
+            return;
+        }
+
+        // pbrt's split choice: the SAH sweep over the sorted edges of the
+        // widest axis, then of the other two while no split is found
+        int best_axis = -1, best_offset = -1;
+        float best_cost = std::numeric_limits<float>::infinity();
+        const float old_cost = float(opt.isect_cost) * float(n_prims);
+        const float total_sa = node_bounds.surface_area();
+        const float inv_total_sa = 1 / total_sa;
+        float d[3];
+        for (int k = 0; k < 3; ++k)
+            d[k] = node_bounds.hi[k] - node_bounds.lo[k];
+        int axis = node_bounds.maximum_extent();
+        int retries = 0;
+        const EdgeKey *best_edges = nullptr;
+
+        for (;;) {
+            const EdgeKey *e = sorted_edges(axis, prim_nums, n_prims);
+            const float lo = node_bounds.lo[axis], hi = node_bounds.hi[axis];
+            const int o0 = (axis + 1) % 3, o1 = (axis + 2) % 3;
+            int n_below = 0, n_above = n_prims;
+            for (int i = 0; i < 2 * n_prims; ++i) {
+                const bool end = edge_is_end(e[i]);
+                if (end)
+                    --n_above;
+                const float edge_t = detail::edge_t(e[i]);
+                if (edge_t > lo && edge_t < hi) {
+                    const float below_sa = 2 * (d[o0] * d[o1] + (edge_t - lo) * (d[o0] + d[o1]));
+                    const float above_sa = 2 * (d[o0] * d[o1] + (hi - edge_t) * (d[o0] + d[o1]));
+                    const float p_below = below_sa * inv_total_sa;
+                    const float p_above = above_sa * inv_total_sa;
+                    const float eb = (n_above == 0 || n_below == 0) ? opt.empty_bonus : 0;
+                    const float cost =
+                        float(opt.traversal_cost) +
+                        float(opt.isect_cost) * (1 - eb) *
+                            (p_below * float(n_below) + p_above * float(n_above));
+                    if (cost < best_cost) {
+                        best_cost = cost;
+                        best_axis = axis;
+                        best_offset = i;
+                        best_edges = e;
+                    }
+                }
+                if (!end)
+                    ++n_below;
+            }
+            if (best_axis == -1 && retries < 2) {
+                ++retries;
+                axis = (axis + 1) % 3;
+                continue;
+            }
+            break;
+        }
+
+        if (best_cost > old_cost)
+            ++bad_refines;
+        if ((best_cost > 4 * old_cost && n_prims < 16) || best_axis == -1 || bad_refines == 3) {
+            init_leaf(node_num, prim_nums, n_prims);
+            return;
+        }
+
+        // the children's primitives, in the order of their edges
+        const EdgeKey *e = best_edges;
+        int n0 = 0, n1 = 0;
+        for (int i = 0; i < best_offset; ++i)
+            if (!edge_is_end(e[i]))
+                prims0[n0++] = edge_prim(e[i]);
+        for (int i = best_offset + 1; i < 2 * n_prims; ++i)
+            if (edge_is_end(e[i]))
+                prims1[n1++] = edge_prim(e[i]);
+
+        const float t_split = edge_t(e[best_offset]);
+        Box b0 = node_bounds, b1 = node_bounds;
+        b0.hi[best_axis] = b1.lo[best_axis] = t_split;
+
+        // the above child on another thread, if one is idle
+        std::unique_ptr<SubtreeBuilder> above;
+        std::unique_ptr<int[]> above_prims;
+        std::exception_ptr above_error;
+        std::thread above_thread;
+        ThreadJoiner joiner(above_thread);
+        if (n1 >= kForkMinPrims && sh_.take_thread()) {
+            try {
+                above.reset(new SubtreeBuilder(sh_, size_t(n1), depth - 1));
+                above_prims.reset(new int[size_t(n1)]);
+                std::copy(prims1, prims1 + n1, above_prims.get());
+                above_thread = std::thread([&, n1, depth, bad_refines, level] {
+                    try {
+                        above->build(b1, above_prims.get(), n1, depth - 1, bad_refines,
+                                     level + 1);
+                    } catch (...) {
+                        above_error = std::current_exception();
+                    }
+                    sh_.spare_threads.fetch_add(1);
+                });
+            } catch (...) {
+                sh_.spare_threads.fetch_add(1);
+                above.reset();
+            }
+        }
+
+        build_tree(node_num + 1, b0, prims0, n0, depth - 1, prims0, prims1 + n_prims, bad_refines,
+                   level + 1);
+        const int above_child = int(nodes.size());
+        fpg_node &nd = nodes[size_t(node_num)];
+        nd.split = t_split;
+        nd.flags = uint32_t(best_axis);
+        nd.above_child = uint32_t(above_child);
+        if (!above) {
+            build_tree(above_child, b1, prims1, n1, depth - 1, prims0, prims1 + n_prims,
+                       bad_refines, level + 1);
+            return;
+        }
+        // this thread is idle while it waits: another subtree may use it
+        sh_.spare_threads.fetch_add(1);
+        above_thread.join();
+        sh_.spare_threads.fetch_sub(1);
+        if (above_error)
+            std::rethrow_exception(above_error);
+        splice(*above);
+    }
+
+    BuildShared &sh_;
+    std::unique_ptr<EdgeKey[]> edges_[3];
+    std::unique_ptr<int[]> prims0_, prims1_;
+};
+
+}  // namespace
+
+KdTree build_sah_kdtree(const std::vector<Box> &prim_bounds, const Box &world,
+                        const BuildOptions &opt, int max_depth, unsigned threads)
+{
+    const size_t n = prim_bounds.size();
+    BuildShared sh;
+    sh.opt = opt;
+    sh.spare_threads = int(std::max(1u, threads)) - 1;
+    sh.keys.resize(6 * n);
+    for (size_t p = 0; p < n; ++p) {
+        for (int axis = 0; axis < 3; ++axis) {
+            sh.keys[6 * p + 2 * size_t(axis)] = make_edge(prim_bounds[p].lo[axis], uint32_t(p), false);
+            sh.keys[6 * p + 2 * size_t(axis) + 1] =
+                make_edge(prim_bounds[p].hi[axis], uint32_t(p), true);
+        }
+    }
+    std::unique_ptr<int[]> prim_nums(new int[n]);
+    for (size_t i = 0; i < n; ++i)
+        prim_nums[i] = int(i);
+
+    SubtreeBuilder root(sh, n, max_depth);
+    root.build(world, prim_nums.get(), int(n), max_depth, 0, 0);
+    KdTree out;
+    out.nodes = std::move(root.nodes);
+    out.prim_indices = std::move(root.prim_indices);
+    out.depth = root.deepest;
+    return out;
+}
+
+}  // namespace detail
+}  // namespace fpgray

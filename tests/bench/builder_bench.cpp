@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT
+// make bench, issue 12 target 4: the SAH k-d tree build of compile_scene on
+// bunny, sponza and pbrt-v3's bathroom, side by side in one run with
+//  - Embree 3's high-quality build (RTC_BUILD_QUALITY_HIGH, rtcCommitScene,
+//    threads=1: tests/support/embree_oracle.cpp), one thread each;
+//  - the builder before issue 12 (tests/api/reference_kdtree_builder.cpp);
+//  - itself on two threads.
+// Each figure is the fastest of a few runs, the runs of all builders
+// interleaved so that the machine's load hits them alike. Every build's tree
+// is checked against the old builder's before its time counts.
+//
+// usage: fpgray-builder-bench BENCH_DIR [runs]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "bench_rows.hpp"
+#include "embree_oracle.hpp"
+#include "fpgray/scene.hpp"
+#include "pbrt_scene.hpp"
+#include "reference_kdtree_builder.hpp"
+#include "scenes.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_of(const std::function<void()> &f)
+{
+    const auto t0 = Clock::now();
+    f();
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+fpgray::CompiledScene build_with_threads(const fpgray::Mesh &mesh, int threads)
+{
+    setenv("FPGRAY_BUILD_THREADS", std::to_string(threads).c_str(), 1);
+    return fpgray::compile_scene(mesh);
+}
+
+void check_same(const fpgray::CompiledScene &cs, const fpgtest::ReferenceTree &ref,
+                const std::string &what)
+{
+    const bool same =
+        cs.nodes().size() == ref.nodes.size() && cs.prim_indices() == ref.prim_indices &&
+        std::memcmp(cs.nodes().data(), ref.nodes.data(), ref.nodes.size() * sizeof(fpg_node)) == 0;
+    if (!same)
+        throw std::runtime_error(what + ": the tree differs from the old builder's");
+}
+
+// the machine's load when a figure was taken (other jobs inflate absolute times)
+std::string load_average()
+{
+    std::ifstream f("/proc/loadavg");
+    std::string one, five, fifteen;
+    f >> one >> five >> fifteen;
+    return one + " " + five + " " + fifteen;
+}
+
+struct Case {
+    std::string name;
+    fpgray::Mesh mesh;
+};
+
+}  // namespace
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: %s BENCH_DIR [runs]\n", argv[0]);
+        return 2;
+    }
+    const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+    try {
+        fpgbench::BenchRows rows(argv[1], "builder");
+        std::vector<Case> cases;
+        cases.push_back({"stanford-bunny", fpgray::load_mesh(fpgtest::scene_path("stanford-bunny.obj"))});
+        cases.push_back({"sponza", fpgray::load_mesh(fpgtest::scene_path("sponza-dabrovic.obj"))});
+        cases.push_back({"bathroom", fpgex::load_pbrt_scene(fpgtest::scene_path(
+                                         "pbrt-v3/bathroom/bathroom.pbrt")).mesh});
+        std::printf("SAH k-d tree build, fastest of %d interleaved runs; seconds; load average "
+                    "%s\n",
+                    runs, load_average().c_str());
+        std::printf("%-15s %9s | %9s %9s | %9s %9s | %6s %6s %6s\n", "scene", "triangles",
+                    "embree-hq", "old", "new 1thr", "new 2thr", "/embree", "new/old", "1t/2t");
+        for (const Case &c : cases) {
+            double embree = 1e30, old = 1e30, one = 1e30, two = 1e30;
+            for (int r = 0; r < runs; ++r) {
+                embree = std::min(embree, seconds_of([&] { fpgtest::EmbreeScene e(c.mesh); }));
+                fpgtest::ReferenceTree ref;
+                old = std::min(old, seconds_of([&] { ref = fpgtest::reference_kdtree(c.mesh); }));
+                fpgray::CompiledScene cs1, cs2;
+                one = std::min(one, seconds_of([&] { cs1 = build_with_threads(c.mesh, 1); }));
+                two = std::min(two, seconds_of([&] { cs2 = build_with_threads(c.mesh, 2); }));
+                check_same(cs1, ref, c.name + ", one thread");
+                check_same(cs2, ref, c.name + ", two threads");
+            }
+            std::printf("%-15s %9zu | %9.3f %9.3f | %9.3f %9.3f | %5.2fx %5.2fx %5.2fx\n",
+                        c.name.c_str(), c.mesh.triangle_count(), embree, old, one, two,
+                        one / embree, one / old, one / two);
+            // ratios as the issue states them: build time over Embree's
+            // (target <= 2), speed-ups over the old builder and one thread
+            rows.add({"sah-build", c.name, "build time, 1 thread", one, "s",
+                      "embree high-quality build, 1 thread", embree});
+            rows.add({"sah-build", c.name, "speed-up over old builder, 1 thread", old, "s",
+                      "new builder, 1 thread", one});
+            rows.add({"sah-build", c.name, "speed-up of 2 threads", one, "s",
+                      "new builder, 2 threads", two});
+            rows.add({"sah-build", c.name, "build time, 2 threads", two, "s",
+                      "embree high-quality build, 1 thread", embree});
+        }
+        unsetenv("FPGRAY_BUILD_THREADS");
+        std::printf("load average %s; ratios: build time / Embree's, new / old, 1 / 2 threads\n",
+                    load_average().c_str());
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "fpgray-builder-bench: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
