@@ -48,6 +48,8 @@ inline EdgeKey make_edge(float t, uint32_t prim, bool end)
            (u == 0x80000000u ? kEdgeNegZero : 0) | prim;
 }
 
+// t's bits 62..31: compares as float_order_bits(t) does
+inline uint32_t edge_order_bits(EdgeKey e) { return uint32_t(e >> 31); }
 inline bool edge_is_end(EdgeKey e) { return (e & kEdgeEnd) != 0; }
 inline int edge_prim(EdgeKey e) { return int(uint32_t(e) & kEdgePrimMask); }
 

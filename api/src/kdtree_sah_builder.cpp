@@ -72,6 +72,11 @@ public:
             e.reset(new EdgeKey[2 * n_prims]);
         prims0_.reset(new int[n_prims]);
         prims1_.reset(new int[size_t(depth + 1) * n_prims]);
+        // typical trees of pbrt's defaults: 6-14 nodes and 2-12 leaf
+        // references per primitive; room for most of them up front saves
+        // copying (and faulting in) ever larger arrays
+        nodes.reserve(12 * n_prims + 1);
+        prim_indices.reserve(8 * n_prims);
     }
 
     void build(const Box &bounds, const int *prim_nums, int n_prims, int depth, int bad_refines,
@@ -162,28 +167,40 @@ private:
             const EdgeKey *e = sorted_edges(axis, prim_nums, n_prims);
             const float lo = node_bounds.lo[axis], hi = node_bounds.hi[axis];
             const int o0 = (axis + 1) % 3, o1 = (axis + 2) % 3;
+            // the products pbrt's expression forms first, formed once
+            const float cap = d[o0] * d[o1], rim = d[o0] + d[o1];
+            // The edges are sorted, so the ones strictly inside (lo, hi),
+            // the only candidate planes, are one run: count past those at
+            // or below lo, sweep the run, stop at the first at or above hi.
+            // The comparisons on the keys are pbrt's float ones.
+            const uint32_t lo_key = float_order_bits(lo), hi_key = float_order_bits(hi);
+            const int n_edges = 2 * n_prims;
             int n_below = 0, n_above = n_prims;
-            for (int i = 0; i < 2 * n_prims; ++i) {
+            int i = 0;
+            for (; i < n_edges && edge_order_bits(e[i]) <= lo_key; ++i) {
+                if (edge_is_end(e[i]))
+                    --n_above;
+                else
+                    ++n_below;
+            }
+            for (; i < n_edges && edge_order_bits(e[i]) < hi_key; ++i) {
                 const bool end = edge_is_end(e[i]);
                 if (end)
                     --n_above;
                 const float edge_t = detail::edge_t(e[i]);
-                if (edge_t > lo && edge_t < hi) {
-                    const float below_sa = 2 * (d[o0] * d[o1] + (edge_t - lo) * (d[o0] + d[o1]));
-                    const float above_sa = 2 * (d[o0] * d[o1] + (hi - edge_t) * (d[o0] + d[o1]));
-                    const float p_below = below_sa * inv_total_sa;
-                    const float p_above = above_sa * inv_total_sa;
-                    const float eb = (n_above == 0 || n_below == 0) ? opt.empty_bonus : 0;
-                    const float cost =
-                        float(opt.traversal_cost) +
-                        float(opt.isect_cost) * (1 - eb) *
-                            (p_below * float(n_below) + p_above * float(n_above));
-                    if (cost < best_cost) {
-                        best_cost = cost;
-                        best_axis = axis;
-                        best_offset = i;
-                        best_edges = e;
-                    }
+                const float below_sa = 2 * (cap + (edge_t - lo) * rim);
+                const float above_sa = 2 * (cap + (hi - edge_t) * rim);
+                const float p_below = below_sa * inv_total_sa;
+                const float p_above = above_sa * inv_total_sa;
+                const float eb = (n_above == 0 || n_below == 0) ? opt.empty_bonus : 0;
+                const float cost = float(opt.traversal_cost) +
+                                   float(opt.isect_cost) * (1 - eb) *
+                                       (p_below * float(n_below) + p_above * float(n_above));
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = axis;
+                    best_offset = i;
+                    best_edges = e;
                 }
                 if (!end)
                     ++n_below;

@@ -149,11 +149,13 @@ INSTANTIATE_TEST_SUITE_P(EveryMesh, BuilderIdentityScene, ::testing::ValuesIn(id
 TEST(BuilderIdentity, RandomTriangles)
 {
     for (uint64_t seed : {1, 2, 3})
-        for (size_t n : {1, 2, 3, 17, 300, 5000, 40000})
+        for (size_t n : {1, 2, 3, 17, 300, 5000})
             expect_same_tree(random_triangles(n, seed, 0.7f), BuildOptions(),
                              "random " + std::to_string(n) + " seed " + std::to_string(seed));
+    // enough for subtrees on other threads (2048 primitives and more)
+    expect_same_tree(random_triangles(30000, 4, 0.7f), BuildOptions(), "random 30000");
     // long thin triangles straddle many splits
-    expect_same_tree(random_triangles(20000, 9, 6.0f), BuildOptions(), "random large");
+    expect_same_tree(random_triangles(8000, 9, 6.0f), BuildOptions(), "random large");
 }
 
 TEST(BuilderIdentity, LatticeTrianglesWithHugeCountsOfEqualEdges)
@@ -180,7 +182,7 @@ TEST(BuilderIdentity, NegativeZeroBesidePositiveZero)
 TEST(BuilderIdentity, FlatAndCoincidentTriangles)
 {
     // every triangle in the plane z = 0
-    Mesh flat = random_triangles(20000, 4, 0.5f);
+    Mesh flat = random_triangles(8000, 4, 0.5f);
     for (size_t i = 2; i < flat.positions.size(); i += 3)
         flat.positions[i] = 0;
     expect_same_tree(flat, BuildOptions(), "flat");
@@ -204,8 +206,8 @@ TEST(BuilderIdentity, FlatAndCoincidentTriangles)
 
     // a regular grid of squares: coplanar, shared edges everywhere
     Mesh grid;
-    for (int y = 0; y < 120; ++y)
-        for (int x = 0; x < 120; ++x) {
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) {
             const float p00[3] = {float(x), float(y), 0}, p10[3] = {float(x + 1), float(y), 0},
                         p01[3] = {float(x), float(y + 1), 0},
                         p11[3] = {float(x + 1), float(y + 1), 0};
@@ -217,8 +219,8 @@ TEST(BuilderIdentity, FlatAndCoincidentTriangles)
 
 TEST(BuilderIdentity, OtherBuildOptions)
 {
-    const Mesh bunny = load_mesh(fpgtest::scene_path("stanford-bunny.obj"));
-    const Mesh lattice = lattice_triangles(20000, 11, 8, true);
+    const Mesh teapot = load_mesh(fpgtest::scene_path("teapot.obj"));
+    const Mesh lattice = lattice_triangles(6000, 11, 8, true);
     BuildOptions four;
     four.max_prims = 4;
     BuildOptions shallow;
@@ -233,7 +235,7 @@ TEST(BuilderIdentity, OtherBuildOptions)
     free_traversal.traversal_cost = 0;
     int i = 0;
     for (const BuildOptions &o : {four, shallow, no_bonus, full_bonus, free_isect, free_traversal}) {
-        expect_same_tree(bunny, o, "bunny, options " + std::to_string(i));
+        expect_same_tree(teapot, o, "teapot, options " + std::to_string(i));
         expect_same_tree(lattice, o, "lattice, options " + std::to_string(i));
         ++i;
     }

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <stdexcept>
@@ -31,11 +32,27 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_of(const std::function<void()> &f)
+// Wall-clock and CPU seconds of the process (all its threads). On a loaded
+// machine a one-thread build's CPU time is the steadier figure: the wait for
+// a core is in the wall-clock time only.
+struct Times {
+    double wall = 1e30, cpu = 1e30;
+};
+
+double cpu_now()
 {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+void time_min(Times &best, const std::function<void()> &f)
+{
+    const double c0 = cpu_now();
     const auto t0 = Clock::now();
     f();
-    return std::chrono::duration<double>(Clock::now() - t0).count();
+    best.wall = std::min(best.wall, std::chrono::duration<double>(Clock::now() - t0).count());
+    best.cpu = std::min(best.cpu, cpu_now() - c0);
 }
 
 fpgray::CompiledScene build_with_threads(const fpgray::Mesh &mesh, int threads)
@@ -87,33 +104,36 @@ int main(int argc, char **argv)
         std::printf("SAH k-d tree build, fastest of %d interleaved runs; seconds; load average "
                     "%s\n",
                     runs, load_average().c_str());
-        std::printf("%-15s %9s | %9s %9s | %9s %9s | %6s %6s %6s\n", "scene", "triangles",
-                    "embree-hq", "old", "new 1thr", "new 2thr", "/embree", "new/old", "1t/2t");
+        std::printf("%-15s %9s | %9s %9s %9s | %9s | %7s %7s %7s\n", "scene", "triangles",
+                    "embree-hq", "old", "new", "new 2thr", "/embree", "new/old", "1t/2t");
+        std::printf("%-15s %9s | %29s | %9s |\n", "", "", "CPU seconds, one thread each",
+                    "wall s");
         for (const Case &c : cases) {
-            double embree = 1e30, old = 1e30, one = 1e30, two = 1e30;
+            Times embree, old, one, two;
             for (int r = 0; r < runs; ++r) {
-                embree = std::min(embree, seconds_of([&] { fpgtest::EmbreeScene e(c.mesh); }));
+                time_min(embree, [&] { fpgtest::EmbreeScene e(c.mesh); });
                 fpgtest::ReferenceTree ref;
-                old = std::min(old, seconds_of([&] { ref = fpgtest::reference_kdtree(c.mesh); }));
+                time_min(old, [&] { ref = fpgtest::reference_kdtree(c.mesh); });
                 fpgray::CompiledScene cs1, cs2;
-                one = std::min(one, seconds_of([&] { cs1 = build_with_threads(c.mesh, 1); }));
-                two = std::min(two, seconds_of([&] { cs2 = build_with_threads(c.mesh, 2); }));
+                time_min(one, [&] { cs1 = build_with_threads(c.mesh, 1); });
+                time_min(two, [&] { cs2 = build_with_threads(c.mesh, 2); });
                 check_same(cs1, ref, c.name + ", one thread");
                 check_same(cs2, ref, c.name + ", two threads");
             }
-            std::printf("%-15s %9zu | %9.3f %9.3f | %9.3f %9.3f | %5.2fx %5.2fx %5.2fx\n",
-                        c.name.c_str(), c.mesh.triangle_count(), embree, old, one, two,
-                        one / embree, one / old, one / two);
-            // ratios as the issue states them: build time over Embree's
-            // (target <= 2), speed-ups over the old builder and one thread
-            rows.add({"sah-build", c.name, "build time, 1 thread", one, "s",
-                      "embree high-quality build, 1 thread", embree});
-            rows.add({"sah-build", c.name, "speed-up over old builder, 1 thread", old, "s",
-                      "new builder, 1 thread", one});
-            rows.add({"sah-build", c.name, "speed-up of 2 threads", one, "s",
-                      "new builder, 2 threads", two});
-            rows.add({"sah-build", c.name, "build time, 2 threads", two, "s",
-                      "embree high-quality build, 1 thread", embree});
+            std::printf("%-15s %9zu | %9.3f %9.3f %9.3f | %9.3f | %6.2fx %6.2fx %6.2fx\n",
+                        c.name.c_str(), c.mesh.triangle_count(), embree.cpu, old.cpu, one.cpu,
+                        two.wall, one.cpu / embree.cpu, one.cpu / old.cpu, one.wall / two.wall);
+            // the issue's ratios: build time over Embree's (target <= 2), the
+            // old builder's time over the new one's, one thread's wall-clock
+            // time over two threads'
+            rows.add({"sah-build", c.name, "build CPU time, 1 thread", one.cpu, "s",
+                      "embree high-quality build, 1 thread", embree.cpu});
+            rows.add({"sah-build", c.name, "old builder CPU time (ratio: speed-up)", old.cpu, "s",
+                      "new builder, 1 thread", one.cpu});
+            rows.add({"sah-build", c.name, "1-thread wall time (ratio: speed-up of 2)", one.wall,
+                      "s", "new builder, 2 threads", two.wall});
+            rows.add({"sah-build", c.name, "build wall time, 2 threads", two.wall, "s",
+                      "embree high-quality build, 1 thread", embree.wall});
         }
         unsetenv("FPGRAY_BUILD_THREADS");
         std::printf("load average %s; ratios: build time / Embree's, new / old, 1 / 2 threads\n",
