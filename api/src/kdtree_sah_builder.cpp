@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "kdtree_edge_keys.hpp"
+#include "kdtree_edge_sort.hpp"
 
 namespace fpgray {
 namespace detail {
@@ -102,7 +103,8 @@ private:
             nd.one_primitive = uint32_t(prim_nums[0]);
         } else {
             nd.primidx_offset = uint32_t(prim_indices.size());
-            prim_indices.insert(prim_indices.end(), prim_nums, prim_nums + np);
+            for (int i = 0; i < np; ++i)
+                prim_indices.push_back(uint32_t(prim_nums[i]));
         }
     }
 
@@ -133,7 +135,7 @@ private:
             e[2 * i] = k[0];
             e[2 * i + 1] = k[1];
         }
-        std::sort(e, e + 2 * n_prims, [](EdgeKey a, EdgeKey b) { return edge_less(a, b); });
+        sort_edges(e, e + 2 * n_prims);
         return e;
     }
 

@@ -23,6 +23,7 @@ set_tests_properties(install_consumers PROPERTIES LABELS api)
 # the oracle (issue 12, target 4). The large pbrt-v3 scenes make it long.
 add_executable(test_builder_identity
   test_builder_identity.cpp
+  test_edge_sort.cpp
   reference_kdtree_builder.cpp
   ${PROJECT_SOURCE_DIR}/examples/explore/pbrt_scene.cpp)
 target_compile_options(test_builder_identity PRIVATE -ffp-contract=off -fno-fast-math)
