@@ -8,7 +8,7 @@
 // before issue 12) done step by step as it does it: introsort's partition
 // phase (median of three moved to the front, Hoare partition, the right
 // part first, heap sort below the depth limit) down to runs of 16 or fewer,
-// then one insertion sort over everything. Every comparison and every swap
+// then insertion sort, with the same result. Every comparison and every swap
 // is the one libstdc++ makes, so the result is the same permutation. It is
 // faster only where libstdc++ spends its time on our 8-byte keys: its
 // insertion sort moves a run with a call to memmove per element, here the
@@ -92,6 +92,11 @@ inline void partition_edges(EdgeKey *first, EdgeKey *last, int depth_limit)
         partition_edges(lo, last, depth_limit);
         last = lo;
     }
+    // libstdc++ insertion-sorts the whole array once partitioning is done;
+    // no edge crosses the boundary of a run (the runs left of a cut hold
+    // nothing greater than those right of it), so sorting each run as it
+    // is left, while it is in the cache, puts every edge where that does
+    insertion_sort_edges(first, last);
 }
 
 // The permutation std::sort(first, last, edge_less) of libstdc++ makes.
@@ -101,7 +106,6 @@ inline void sort_edges(EdgeKey *first, EdgeKey *last)
         return;
     const int lg = 63 - __builtin_clzll(uint64_t(last - first));
     partition_edges(first, last, 2 * lg);
-    insertion_sort_edges(first, last);
 }
 
 }  // namespace detail
