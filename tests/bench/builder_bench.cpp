@@ -104,10 +104,11 @@ int main(int argc, char **argv)
         std::printf("SAH k-d tree build, fastest of %d interleaved runs; seconds; load average "
                     "%s\n",
                     runs, load_average().c_str());
-        std::printf("%-15s %9s | %9s %9s %9s | %9s | %7s %7s %7s\n", "scene", "triangles",
-                    "embree-hq", "old", "new", "new 2thr", "/embree", "new/old", "1t/2t");
-        std::printf("%-15s %9s | %29s | %9s |\n", "", "", "CPU seconds, one thread each",
-                    "wall s");
+        std::printf("%-15s %9s | %9s %9s %9s | %9s %9s | %7s %7s %7s\n", "scene", "triangles",
+                    "embree-hq", "old", "new", "new 2thr", "2thr CPU", "/embree", "new/old",
+                    "1t/2t");
+        std::printf("%-15s %9s | %29s | %9s %9s |\n", "", "", "CPU seconds, one thread each",
+                    "wall s", "CPU s");
         for (const Case &c : cases) {
             Times embree, old, one, two;
             for (int r = 0; r < runs; ++r) {
@@ -120,9 +121,10 @@ int main(int argc, char **argv)
                 check_same(cs1, ref, c.name + ", one thread");
                 check_same(cs2, ref, c.name + ", two threads");
             }
-            std::printf("%-15s %9zu | %9.3f %9.3f %9.3f | %9.3f | %6.2fx %6.2fx %6.2fx\n",
+            std::printf("%-15s %9zu | %9.3f %9.3f %9.3f | %9.3f %9.3f | %6.2fx %6.2fx %6.2fx\n",
                         c.name.c_str(), c.mesh.triangle_count(), embree.cpu, old.cpu, one.cpu,
-                        two.wall, one.cpu / embree.cpu, one.cpu / old.cpu, one.wall / two.wall);
+                        two.wall, two.cpu, one.cpu / embree.cpu, one.cpu / old.cpu,
+                        one.wall / two.wall);
             // the ratios: build time over Embree's (target <= 2), the
             // old builder's time over the new one's, one thread's wall-clock
             // time over two threads'
