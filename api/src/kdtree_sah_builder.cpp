@@ -4,10 +4,10 @@
 // changing one of them:
 //  - every primitive's six edges are packed once, up front, into 64-bit keys
 //    (kdtree_edge_keys.hpp), so a node's edge array is filled by copying keys
-//    and sorted by std::sort on integers; the order std::sort leaves equal
-//    edges in (which decides the primitive order in the leaves) is the one it
-//    leaves pbrt's BoundEdge array in, as both sorts make the same
-//    comparisons;
+//    and sorted as integers, by libstdc++'s std::sort restated
+//    (kdtree_edge_sort.hpp): equal edges, whose order is the order of the
+//    primitives in the leaves, end where pbrt's std::sort puts them;
+//  - the sweep evaluates only the edges strictly inside the node;
 //  - with threads > 1, the above child of a large node is built by another
 //    thread into a tree of its own while this thread builds the below child,
 //    and is spliced in after it: node numbers and primitive-index offsets
