@@ -128,14 +128,14 @@ int main(int argc, char **argv)
             // the ratios: build time over Embree's (target <= 2), the
             // old builder's time over the new one's, one thread's wall-clock
             // time over two threads'
-            rows.add({"sah-build", c.name, "build CPU time, 1 thread", one.cpu, "s",
-                      "embree high-quality build, 1 thread", embree.cpu});
-            rows.add({"sah-build", c.name, "old builder CPU time (ratio: speed-up)", old.cpu, "s",
-                      "new builder, 1 thread", one.cpu});
-            rows.add({"sah-build", c.name, "1-thread wall time (ratio: speed-up of 2)", one.wall,
-                      "s", "new builder, 2 threads", two.wall});
-            rows.add({"sah-build", c.name, "build wall time, 2 threads", two.wall, "s",
-                      "embree high-quality build, 1 thread", embree.wall});
+            rows.add({"sah-build", c.name, "build CPU time (1 thread)", one.cpu, "s",
+                      "embree high-quality build (1 thread)", embree.cpu});
+            rows.add({"sah-build", c.name, "old builder CPU time (ratio = speed-up)", old.cpu, "s",
+                      "new builder (1 thread)", one.cpu});
+            rows.add({"sah-build", c.name, "1-thread wall time (ratio = speed-up of 2 threads)", one.wall,
+                      "s", "new builder (2 threads)", two.wall});
+            rows.add({"sah-build", c.name, "build wall time (2 threads)", two.wall, "s",
+                      "embree high-quality build (1 thread)", embree.wall});
         }
         unsetenv("FPGRAY_BUILD_THREADS");
         std::printf("load average %s; ratios: build time / Embree's, new / old, 1 / 2 threads\n",
