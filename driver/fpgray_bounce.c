@@ -70,7 +70,8 @@ static void bounce_release(struct fpgray_xfer *x)
 
 const struct fpgray_period_source fpgray_bounce_source = {
 	.name = "bounce",
-	.max_batch = FPGRAY_SLOTS,
+	.max_batch = FPGRAY_SLOTS / 2,	/* two batches in flight */
+	.max_desc = 1,
 	.prepare = bounce_prepare,
 	.post_in = bounce_post_in,
 	.post_out = bounce_post_out,

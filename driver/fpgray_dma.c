@@ -16,6 +16,7 @@
 
 #define FPGRAY_POLL_SLICE_MS	100	/* a lost interrupt costs at most this */
 #define FPGRAY_QUIESCE_US	100000	/* an aborted controller idles within */
+#define FPGRAY_SPIN_US		50	/* a short job's done words are polled */
 
 /* interrupt causes that end a transfer at once: the engine has halted */
 #define FPGRAY_IRQ_FAILED	(FPG_IRQ_RD_ERROR | FPG_IRQ_WR_ERROR | \
@@ -143,12 +144,13 @@ u32 fpgray_post_desc(struct fpgray_card *c, bool to_card, dma_addr_t addr,
 	return i;
 }
 
-/* Ask for an interrupt when descriptor `last` is done, and ring. */
-void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last)
+/* Ring, asking (`irq`) for an interrupt when descriptor `last` is done. */
+void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last, bool irq)
 {
 	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
 
-	t->desc[last].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
+	if (irq)
+		t->desc[last].ctrl |= cpu_to_le32(FPG_DESC_IRQ);
 	/* descriptors must be visible to the card before the doorbell */
 	dma_wmb();
 	fpgray_wr(c, (to_card ? FPG_DMA_RD_OFFSET : FPG_DMA_WR_OFFSET) +
@@ -191,17 +193,35 @@ static int engine_error(struct fpgray_card *c)
 }
 
 /*
- * Wait for a descriptor's done word. Interrupts wake us; the done word and
- * the engine's status are checked at least every FPGRAY_POLL_SLICE_MS as
- * well, so a lost interrupt only slows a transfer down.
+ * Poll a descriptor's done word for up to FPGRAY_SPIN_US: a short job is
+ * done sooner than a sleep and the wake-up by its interrupt take (the
+ * scheduler both ways; under emulation a halted and kicked vCPU as well).
  */
-int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
+static void spin_done(struct fpgray_card *c, bool to_card, u32 i)
+{
+	ktime_t end = ktime_add_us(ktime_get(), FPGRAY_SPIN_US);
+
+	while (!is_done(c, to_card, i) && !READ_ONCE(c->dead) && !irq_failed(c) &&
+	       !need_resched() && !signal_pending(current) &&
+	       ktime_before(ktime_get(), end))
+		cpu_relax();
+}
+
+/*
+ * Wait for a descriptor's done word; with `spin`, poll it for a moment
+ * first (a short job). Interrupts wake us; the done word and the engine's
+ * status are checked at least every FPGRAY_POLL_SLICE_MS as well, so a
+ * lost interrupt only slows a transfer down.
+ */
+int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i, bool spin,
 		     unsigned long deadline)
 {
 	struct fpg_dma_table *t = to_card ? c->rd_table : c->wr_table;
 	u32 done;
 	int ret;
 
+	if (spin)
+		spin_done(c, to_card, i);
 	for (;;) {
 		if (is_done(c, to_card, i))
 			break;

@@ -17,10 +17,12 @@
 
 #include "fpgray/hw.h"
 #include "fpgray/ioctl.h"
+#include "fpgray/schedule.h"
 
 #define FPGRAY_NAME		"fpgray"
 #define FPGRAY_MAX_CARDS	16
-#define FPGRAY_SLOTS		8	/* DMA periods in flight per direction */
+#define FPGRAY_SLOTS		32	/* bounce periods per direction: two batches */
+#define FPGRAY_MAX_BATCH	64	/* periods per direction and batch */
 
 struct fpgray_stats {
 	u64 transfers;
@@ -29,6 +31,16 @@ struct fpgray_stats {
 	u64 timeouts;
 	u64 interrupted;
 	u64 errors;
+};
+
+/* Schedule steps posted and rung together, completed together. */
+struct fpgray_batch {
+	u32 nrd, nwr;			/* periods per direction */
+	u32 drd, dwr;			/* descriptors per direction */
+	u32 last_rd, last_wr;		/* their last descriptors */
+	u32 base;			/* first slot of the source's buffers */
+	bool one_irq;			/* only the write side interrupts */
+	struct fpg_period outs[FPGRAY_MAX_BATCH];
 };
 
 struct fpgray_card {
@@ -57,6 +69,9 @@ struct fpgray_card {
 	void *rd_buf[FPGRAY_SLOTS], *wr_buf[FPGRAY_SLOTS];
 	dma_addr_t rd_buf_dma[FPGRAY_SLOTS], wr_buf_dma[FPGRAY_SLOTS];
 	u32 rd_next, wr_next;		/* next descriptor index */
+
+	/* the transfer loop's two batches in flight (under xfer_lock) */
+	struct fpgray_batch batch[2];
 
 	u32 outbuf_blocks;
 	spinlock_t stats_lock;		/* sysfs reads never wait for a transfer */
@@ -88,8 +103,8 @@ void fpgray_dma_stop_engine(struct fpgray_card *c);
 int fpgray_reset_card(struct fpgray_card *c);
 u32 fpgray_post_desc(struct fpgray_card *c, bool to_card, dma_addr_t addr,
 		     u32 bytes);
-void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last);
-int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i,
+void fpgray_ring(struct fpgray_card *c, bool to_card, u32 last, bool irq);
+int fpgray_wait_done(struct fpgray_card *c, bool to_card, u32 i, bool spin,
 		     unsigned long deadline);
 irqreturn_t fpgray_irq(int irq, void *data);
 
@@ -97,13 +112,12 @@ irqreturn_t fpgray_irq(int irq, void *data);
  * A period source: where the pages of a transfer's DMA periods come from.
  * fpgray_xfer.c runs the one batch loop (post, ring, wait) over either.
  */
-struct fpg_sched;
-struct fpg_period;
 struct fpgray_xfer;
 
 struct fpgray_period_source {
 	const char *name;
-	u32 max_batch;		/* periods per direction and batch */
+	u32 max_batch;		/* periods per direction and batch (slots) */
+	u32 max_desc;		/* descriptors a period may need */
 	/* before the first period: pin and map, or nothing */
 	int (*prepare)(struct fpgray_xfer *x);
 	/* descriptors of one period; return the index of the last one */
@@ -138,6 +152,6 @@ void fpgray_card_release(struct kref *ref);
 
 extern unsigned int fpgray_timeout_ms;
 extern bool fpgray_poll;
-extern bool fpgray_zerocopy;
+extern int fpgray_zerocopy;
 
 #endif /* FPGRAY_DRV_H */

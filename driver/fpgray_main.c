@@ -21,9 +21,9 @@ bool fpgray_poll;
 module_param_named(poll, fpgray_poll, bool, 0444);
 MODULE_PARM_DESC(poll, "poll the done words instead of using interrupts");
 
-bool fpgray_zerocopy;
-module_param_named(zerocopy, fpgray_zerocopy, bool, 0644);
-MODULE_PARM_DESC(zerocopy, "DMA straight from the caller's pinned pages (1) instead of coherent bounce periods (0, default)");
+int fpgray_zerocopy = -1;
+module_param_named(zerocopy, fpgray_zerocopy, int, 0644);
+MODULE_PARM_DESC(zerocopy, "DMA straight from the caller's pinned pages (1), through coherent bounce periods (0), or by the transfer's size (-1, default: pinned from 64 KiB)");
 
 static dev_t fpgray_devt;
 static struct class *fpgray_class;

@@ -215,14 +215,15 @@ static void pinned_release(struct fpgray_xfer *x)
 }
 
 /*
- * Descriptors each side may use in a batch: a period takes at most one per
- * page it touches plus the command or padding one.
+ * A period takes at most one descriptor per page it touches, plus the
+ * command or padding one.
  */
 #define PIN_MAX_DESC_PER_PERIOD	((FPG_DMA_PERIOD_BYTES / PAGE_SIZE) + 2)
 
 const struct fpgray_period_source fpgray_pinned_source = {
 	.name = "pinned",
-	.max_batch = FPG_DMA_TABLE_ENTRIES / PIN_MAX_DESC_PER_PERIOD,
+	.max_batch = FPGRAY_MAX_BATCH,	/* the rings bound it */
+	.max_desc = PIN_MAX_DESC_PER_PERIOD,
 	.prepare = pinned_prepare,
 	.post_in = pinned_post_in,
 	.post_out = pinned_post_out,

@@ -17,7 +17,12 @@
 #include "fpgray_drv.h"
 #include "fpgray/schedule.h"
 
-#define FPGRAY_MAX_BATCH	24	/* bounds the stack of run_batches() */
+/*
+ * zerocopy=-1 (auto) pins transfers from this many bytes of input or
+ * output on: below it, pinning and mapping the pages costs more than
+ * copying them through the bounce periods.
+ */
+#define FPGRAY_PIN_MIN_BYTES	(64 * 1024)
 
 /*
  * Card error bits that fail a transfer, as in the library's in-process
@@ -36,10 +41,132 @@ static void stats_add(struct fpgray_card *c, u64 *field, u64 n)
 	spin_unlock(&c->stats_lock);
 }
 
+/* Descriptors between two ring positions. */
+static u32 ring_used(u32 from, u32 to)
+{
+	return (to + FPG_DMA_TABLE_ENTRIES - from) % FPG_DMA_TABLE_ENTRIES;
+}
+
+/* A batch with nothing in flight. */
+static void empty_batch(struct fpgray_batch *b)
+{
+	b->nrd = 0;
+	b->nwr = 0;
+	b->drd = 0;
+	b->dwr = 0;
+	b->one_irq = false;
+}
+
 /*
- * The batch loop. On any failure the engine is stopped before the source
- * releases its pages: a controller still running would otherwise write
- * into memory that is no longer the transfer's.
+ * Post the next schedule steps as batch b and ring both doorbells: as many
+ * steps as the source's buffers allow (max_batch periods per direction)
+ * and the rings can take beside `other`, the batch still in flight (a
+ * step is posted only while each ring has room for the most descriptors a
+ * period may need). The read side goes first: an idle card answers reads
+ * with empty words, so the command must be in before results are read.
+ * One interrupt per direction and batch, on its last descriptor (but see
+ * one_irq). `first`: the transfer's first batch. *more becomes false when
+ * the schedule has no steps left.
+ */
+static int post_batch(struct fpgray_xfer *x,
+		      const struct fpgray_period_source *src,
+		      struct fpg_sched_iter *it, struct fpgray_batch *b,
+		      const struct fpgray_batch *other, bool first, bool *more)
+{
+	struct fpgray_card *c = x->c;
+	u32 rd0 = c->rd_next, wr0 = c->wr_next, room;
+	struct fpg_period rd, wr;
+	int ret;
+
+	empty_batch(b);
+	room = FPG_DMA_TABLE_ENTRIES - src->max_desc;
+	while (*more && b->nrd < src->max_batch && b->nwr < src->max_batch &&
+	       other->drd + ring_used(rd0, c->rd_next) <= room &&
+	       other->dwr + ring_used(wr0, c->wr_next) <= room) {
+		*more = fpg_sched_next(x->s, it, &rd, &wr);
+		if (!*more)
+			break;
+		if (rd.active) {
+			ret = src->post_in(x, &rd, b->base + b->nrd, &b->last_rd);
+			if (ret)
+				return ret;
+			b->nrd++;
+		}
+		if (wr.active) {
+			ret = src->post_out(x, &wr, b->base + b->nwr, &b->last_wr);
+			if (ret)
+				return ret;
+			b->outs[b->nwr++] = wr;
+		}
+	}
+	b->drd = ring_used(rd0, c->rd_next);
+	b->dwr = ring_used(wr0, c->wr_next);
+	/*
+	 * A whole transfer in one batch (its first, and no more steps) with
+	 * results: the last write period depends on the last read one, which
+	 * the card completes first, so one interrupt, the write side's, is
+	 * enough (finish_batch() waits for it first).
+	 */
+	b->one_irq = first && !*more && b->nwr;
+	if (b->nrd)
+		fpgray_ring(c, true, b->last_rd, !b->one_irq);
+	if (b->nwr)
+		fpgray_ring(c, false, b->last_wr, true);
+	return 0;
+}
+
+/* Wait for batch b and hand its results to the caller. */
+static int finish_batch(struct fpgray_xfer *x,
+			const struct fpgray_period_source *src,
+			const struct fpgray_batch *b, bool spin,
+			unsigned long deadline)
+{
+	struct fpgray_card *c = x->c;
+	u32 k;
+	int ret;
+
+	if (b->one_irq) {
+		ret = fpgray_wait_done(c, false, b->last_wr, spin, deadline);
+		if (ret)
+			return ret;
+	}
+	if (b->nrd) {
+		ret = fpgray_wait_done(c, true, b->last_rd, spin, deadline);
+		if (ret)
+			return ret;
+		stats_add(c, &c->stats.blocks_in, (u64)b->nrd * FPG_DMA_PERIOD_BLOCKS);
+	}
+	if (b->nwr) {
+		ret = fpgray_wait_done(c, false, b->last_wr, spin, deadline);
+		if (ret)
+			return ret;
+		stats_add(c, &c->stats.blocks_out, (u64)b->nwr * FPG_DMA_PERIOD_BLOCKS);
+	}
+	for (k = 0; k < b->nwr; k++) {
+		ret = src->finish_out(x, &b->outs[k], b->base + k);
+		if (ret)
+			return ret;
+	}
+	return 0;
+}
+
+/*
+ * The batch loop: two batches in flight, so the card works on the next
+ * one while the driver completes the last and posts the one after (no
+ * round trip per batch in which the card idles). A batch takes what the
+ * source's buffers allow and the rings have room for beside the other.
+ *
+ * The card's output buffer cannot overflow and the engine cannot stall:
+ * every write period is posted in the step that sends the last input it
+ * depends on, or later but in the order of the schedule, whose peak of
+ * results held by the card fpg_sched_init() checked against the output
+ * buffer; while the buffer is full the card holds input back (the read
+ * side's flow control, docs/device.md section 8) until the posted write
+ * descriptors drain it.
+ *
+ * On any failure the engine is stopped before the source releases its
+ * pages: a controller still running would otherwise write into memory
+ * that is no longer the transfer's.
  */
 static int run_batches(struct fpgray_xfer *x,
 		       const struct fpgray_period_source *src,
@@ -47,72 +174,40 @@ static int run_batches(struct fpgray_xfer *x,
 {
 	struct fpgray_card *c = x->c;
 	struct fpg_sched_iter it = { 0, 0, 0 };
-	struct fpg_period outs[FPGRAY_MAX_BATCH];
-	struct fpg_period rd, wr;
-	bool more = true;
-	u32 slots;
+	struct fpgray_batch *b = c->batch;	/* xfer_lock is held */
+	bool more = true, spin;
+	u32 cur = 0;
 	int ret;
 
-	/*
-	 * Input in flight never exceeds what the output buffer can hold: a
-	 * batch may be read in completely before its writes start, on top of
-	 * at most one period its predecessor left for the next batch.
-	 */
-	slots = min3(src->max_batch, (u32)FPGRAY_MAX_BATCH,
-		     c->outbuf_blocks / FPG_DMA_PERIOD_BLOCKS);
-	slots = slots > 1 ? slots - 1 : 1;
+	memset(b, 0, 2 * sizeof(*b));
+	b[1].base = src->max_batch;
 	ret = src->prepare(x);
 	if (ret)
 		return ret;
-	while (more) {
-		u32 nrd = 0, nwr = 0, last_rd = 0, last_wr = 0, k;
+	ret = post_batch(x, src, &it, &b[0], &b[1], true, &more);
+	if (ret)
+		goto stop;
+	/* a job of one batch is short: its done words are polled first */
+	spin = !more;
+	while (b[cur].nrd || b[cur].nwr) {
+		struct fpgray_batch *next = &b[cur ^ 1];
 
-		/* a batch: as many steps as there are free slots */
-		while (nrd < slots && nwr < slots) {
-			more = fpg_sched_next(x->s, &it, &rd, &wr);
-			if (!more)
-				break;
-			if (rd.active) {
-				ret = src->post_in(x, &rd, nrd, &last_rd);
-				if (ret)
-					goto stop;
-				nrd++;
-			}
-			if (wr.active) {
-				ret = src->post_out(x, &wr, nwr, &last_wr);
-				if (ret)
-					goto stop;
-				outs[nwr++] = wr;
-			}
-		}
-		if (!nrd && !nwr)
-			break;
-		/*
-		 * One interrupt per direction and batch, on its last one. The
-		 * read side goes first: an idle card answers reads with empty
-		 * words, so the command must be in before results are read.
-		 */
-		if (nrd)
-			fpgray_ring(c, true, last_rd);
-		if (nwr)
-			fpgray_ring(c, false, last_wr);
-		if (nrd) {
-			ret = fpgray_wait_done(c, true, last_rd, deadline);
-			if (ret)
-				goto stop;
-			stats_add(c, &c->stats.blocks_in, (u64)nrd * FPG_DMA_PERIOD_BLOCKS);
-		}
-		if (nwr) {
-			ret = fpgray_wait_done(c, false, last_wr, deadline);
-			if (ret)
-				goto stop;
-			stats_add(c, &c->stats.blocks_out, (u64)nwr * FPG_DMA_PERIOD_BLOCKS);
-		}
-		for (k = 0; k < nwr; k++) {
-			ret = src->finish_out(x, &outs[k], k);
+		if (more) {
+			ret = post_batch(x, src, &it, next, &b[cur], false, &more);
 			if (ret)
 				goto stop;
 		}
+		ret = finish_batch(x, src, &b[cur], spin, deadline);
+		if (ret)
+			goto stop;
+		empty_batch(&b[cur]);
+		/* the rings had no room beside b[cur]: they have now */
+		if (more && !next->nrd && !next->nwr) {
+			ret = post_batch(x, src, &it, next, &b[cur], false, &more);
+			if (ret)
+				goto stop;
+		}
+		cur ^= 1;
 	}
 	src->release(x);
 	return 0;
@@ -121,6 +216,16 @@ stop:
 	fpgray_dma_stop_engine(c);
 	src->release(x);
 	return ret;
+}
+
+/* The source of a transfer: module parameter zerocopy, -1 by its size. */
+static const struct fpgray_period_source *pick_source(const struct fpg_sched *s)
+{
+	int zc = READ_ONCE(fpgray_zerocopy);
+
+	if (zc < 0)
+		zc = max(s->in_blocks, s->out_blocks) * 16 >= FPGRAY_PIN_MIN_BYTES;
+	return zc ? &fpgray_pinned_source : &fpgray_bounce_source;
 }
 
 /*
@@ -187,8 +292,7 @@ int fpgray_transfer(struct fpgray_card *c, struct fpgray_transfer *t)
 	WRITE_ONCE(c->irq_seen, 0);
 	stats_add(c, &c->stats.transfers, 1);
 
-	ret = run_batches(&x, fpgray_zerocopy ? &fpgray_pinned_source :
-			  &fpgray_bounce_source, deadline);
+	ret = run_batches(&x, pick_source(&s), deadline);
 	if (ret == -ENODEV)
 		return ret;	/* removed: the engine is stopped, that is all */
 	after = fpgray_rd(c, FPG_REG_OFFSET(FPG_REG_ERROR));

@@ -5,7 +5,7 @@
 # every checkout (a cold build is 1500 compile steps; fresh clones then
 # recompile only the device and the card model). The checkout's sources are
 # linked (not copied) into the tree, so an edit rebuilds in seconds; a lock
-# keeps two checkouts from building at once. BUILD_DIR gets links to the
+# keeps two checkouts from building at once. BUILD_DIR gets copies of the
 # binaries. Nothing is downloaded except through apt.
 #
 # usage: emulator/qemu/build.sh [BUILD_DIR]   (default: build/qemu)
@@ -100,8 +100,22 @@ if [ ! -f "$bld/build.ninja" ]; then
       --enable-kvm --enable-tcg --enable-fdt=system --disable-docs --disable-tools \
       --disable-debug-info >&2)
 fi
+# The tree is shared: another checkout may have linked its sources in since
+# this one built, and ninja goes by modification times, which an older
+# checkout's files do not advance. A hash of the linked sources' contents
+# decides: when it differs from the last build's, the device's objects go.
+sources=$(cat "$root"/emulator/qemu/fpgray.c "$root"/emulator/qemu/fpgray-test.c \
+  "$root"/emulator/core/*.[ch] "$root"/include/fpgray/*.h | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$bld/.fpgray-sources" 2>/dev/null)" != "$sources" ]; then
+  find "$bld" -name '*fpgray*' \( -name '*.o' -o -name '*.a' \) -delete
+fi
 ninja -C "$bld" -j "${FPGRAY_JOBS:-2}" qemu-system-x86_64 tests/qtest/fpgray-test >&2
-ln -sfn "$bld/qemu-system-x86_64" "$out/qemu-system-x86_64"
-ln -sfn "$bld/tests/qtest/fpgray-test" "$out/fpgray-test"
+echo "$sources" > "$bld/.fpgray-sources"
+# copies, not links: the next checkout's build must not change this one's
+# binaries under its running tests
+for b in qemu-system-x86_64 tests/qtest/fpgray-test; do
+  cp "$bld/$b" "$out/.$(basename "$b").part"
+  mv -f "$out/.$(basename "$b").part" "$out/$(basename "$b")"
+done
 echo "build.sh: built QEMU $ver with -device fpgray" >&2
 echo "$out/qemu-system-x86_64"

@@ -13,19 +13,23 @@
  *   card_lock  held by the worker while it uses the card, which may be
  *              seconds (a guest-chosen batch of rays). BQL holders only
  *              ever try it (a PIO load while the worker is idle).
- *   BQL        the worker takes it around each guest-memory access and
- *              interrupt update, after card_lock.
+ *   BQL        the worker takes it, after card_lock, only where QEMU needs
+ *              it: an interrupt, a controller error, a DMA target that is
+ *              not plain RAM (MMIO dispatch).
  *   lock       short: controller registers, the epoch, the queue of card
- *              register writes and the register snapshot. Taken last.
+ *              register writes and the register snapshot; held by the
+ *              worker across each copy to or from guest RAM (one period
+ *              at most). Taken last.
  *
  * MMIO reads of card registers answer from a snapshot the worker publishes
  * after each step; writes to card registers are queued for the worker and
  * their visible effect (W1C, watchdog enable, the reset) applied to the
  * snapshot at once. ABORT, a DMA error, a card reset, a machine reset and
- * unplug bump the controller's epoch under the BQL; the worker checks the
- * epoch under the BQL before every guest access and every change of the
- * controller's state, so once they return no stale access can happen:
- * work begun before them is dropped.
+ * unplug bump the controller's epoch under the BQL and the lock; the
+ * worker checks the epoch under the lock before every guest access and
+ * every change of the controller's state, and holds it through each copy
+ * of guest RAM (fpgray_guest_rw), so once they return no stale access is
+ * in progress or can begin: work begun before them is dropped.
  *
  * SPDX-License-Identifier: MIT
  */
@@ -329,20 +333,131 @@ static bool fpgray_stale(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
     return stale;
 }
 
+/* Has the work of `epoch` on d become void? With the lock held. */
+static bool fpgray_void(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
+{
+    return s->stopping || d->epoch != epoch;
+}
+
 /*
- * Fetch and check the head descriptor. In an enter()ed section; false if
- * the controller halted.
+ * Copy between buf and guest memory at addr if the whole range is plain
+ * guest RAM; false (nothing moved) if it is anything else. With the lock
+ * held and the epoch checked: the copy needs neither the BQL nor any other
+ * lock, and the region cache references the flatview and the RAM region,
+ * so no memory transaction can pull the pages away during the copy.
  */
-static bool fpgray_fetch_desc(FPGRayState *s, FPGRayDma *d,
+static bool fpgray_ram_rw(FPGRayState *s, uint64_t addr, void *buf,
+                          uint32_t len, bool to_guest)
+{
+    MemoryRegionCache cache = MEMORY_REGION_CACHE_INVALID;
+    bool direct;
+
+#ifdef CONFIG_FUZZ
+    /* generic-fuzz fills DMA reads from its hook, which relies on the BQL */
+    return false;
+#endif
+    direct = address_space_cache_init(&cache, pci_get_address_space(&s->pdev),
+                                      addr, len, to_guest) >= len &&
+             cache.ptr;
+    if (direct && to_guest) {
+        address_space_write_cached(&cache, 0, buf, len);
+        /* dirty logging, and TCG's translations of the pages */
+        address_space_cache_invalidate(&cache, 0, len);
+    } else if (direct) {
+        address_space_read_cached(&cache, 0, buf, len);
+    }
+    address_space_cache_destroy(&cache);
+    return direct;
+}
+
+typedef enum FPGRayAccess {
+    FPGRAY_ACC_OK,
+    FPGRAY_ACC_STALE, /* the work became void: nothing was accessed */
+    FPGRAY_ACC_FAULT, /* not backed by memory */
+} FPGRayAccess;
+
+/*
+ * The worker's access of guest memory for controller d's work of `epoch`;
+ * with card_lock held and nothing else.
+ *
+ * Guest RAM, where descriptor tables and data buffers live, is copied
+ * without the BQL, under the lock after the check of the epoch. ABORT, the
+ * reset command, a machine reset and unplug advance the epoch under the
+ * lock, so they wait for one copy at most (a period: microseconds, never a
+ * batch) and no access of older work begins after they return. The copy
+ * needs no other lock, so an MMIO handler that holds the BQL and waits for
+ * the lock cannot deadlock with it. Anything else (MMIO of another device,
+ * an IOMMU, a range over a region's end) goes through pci_dma_rw under the
+ * BQL, which dispatch to a device needs, with the epoch checked under it.
+ */
+static FPGRayAccess fpgray_guest_rw(FPGRayState *s, FPGRayDma *d,
+                                    uint64_t epoch, uint64_t addr, void *buf,
+                                    uint32_t len, bool to_guest)
+{
+    FPGRayAccess ret = FPGRAY_ACC_OK;
+
+    qemu_mutex_lock(&s->lock);
+    if (fpgray_void(s, d, epoch)) {
+        ret = FPGRAY_ACC_STALE;
+    } else if (!fpgray_ram_rw(s, addr, buf, len, to_guest)) {
+        qemu_mutex_unlock(&s->lock);
+        if (!fpgray_enter(s, d, epoch)) {
+            return FPGRAY_ACC_STALE;
+        }
+        if (pci_dma_rw(&s->pdev, addr, buf, len,
+                       to_guest ? DMA_DIRECTION_FROM_DEVICE :
+                                  DMA_DIRECTION_TO_DEVICE,
+                       MEMTXATTRS_UNSPECIFIED) != MEMTX_OK) {
+            ret = FPGRAY_ACC_FAULT;
+        }
+        fpgray_leave(s);
+        return ret;
+    }
+    qemu_mutex_unlock(&s->lock);
+    return ret;
+}
+
+/* The controller halts on a descriptor (an enter()ed section by itself). */
+static void fpgray_fail_at(FPGRayState *s, FPGRayDma *d, uint64_t epoch,
+                           uint32_t code, uint64_t addr, uint32_t id,
+                           bool report)
+{
+    if (fpgray_enter(s, d, epoch)) {
+        fpgray_dma_fail(s, d, code, addr, id, report);
+        fpgray_leave(s);
+    }
+}
+
+/*
+ * Fetch and check the head descriptor; with card_lock held. False if there
+ * is none, the work became void or the controller halted on it.
+ */
+static bool fpgray_fetch_desc(FPGRayState *s, FPGRayDma *d, uint64_t epoch,
                               struct fpg_dma_desc *dd)
 {
-    uint64_t at = desc_addr(d, d->head);
-    uint64_t host, win;
+    uint64_t at, host, win;
+    uint32_t head;
+    bool ok;
 
-    if (pci_dma_read(&s->pdev, at, dd, sizeof(*dd)) != MEMTX_OK) {
+    qemu_mutex_lock(&s->lock);
+    ok = !fpgray_void(s, d, epoch) && d->queued &&
+         !(d->status & FPG_DMA_STATUS_ERROR);
+    /* head and table change only with the epoch while descriptors queue */
+    head = d->head;
+    at = desc_addr(d, head);
+    qemu_mutex_unlock(&s->lock);
+    if (!ok) {
+        return false;
+    }
+    switch (fpgray_guest_rw(s, d, epoch, at, dd, sizeof(*dd), false)) {
+    case FPGRAY_ACC_OK:
+        break;
+    case FPGRAY_ACC_STALE:
+        return false;
+    case FPGRAY_ACC_FAULT:
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor table at 0x%"
                       PRIx64 " not readable\n", at);
-        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, 0, false);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_TABLE, at, 0, false);
         return false;
     }
     dd->src_lo = le32_to_cpu(dd->src_lo);
@@ -362,21 +477,23 @@ static bool fpgray_fetch_desc(FPGRayState *s, FPGRayDma *d,
     }
     if (dd->rsvd[0] || dd->rsvd[1] || (dd->ctrl & FPG_DESC_CTRL_RSVD)) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: reserved "
-                      "field set\n", d->head);
-        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, DESC_ID(*dd), true);
+                      "field set\n", head);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_TABLE, at, DESC_ID(*dd), true);
         return false;
     }
     if (dd->bytes < 16 || dd->bytes > FPG_DMA_PERIOD_BYTES ||
         dd->bytes % 16) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: length %u\n",
-                      d->head, dd->bytes);
-        fpgray_dma_fail(s, d, FPG_DMA_E_LENGTH, host, DESC_ID(*dd), true);
+                      head, dd->bytes);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_LENGTH, host, DESC_ID(*dd),
+                       true);
         return false;
     }
     if (win >= FPG_WINDOW_SIZE || dd->bytes > FPG_WINDOW_SIZE - win) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: descriptor %u: window "
-                      "offset 0x%" PRIx64 " +%u\n", d->head, win, dd->bytes);
-        fpgray_dma_fail(s, d, FPG_DMA_E_WINDOW, win, DESC_ID(*dd), true);
+                      "offset 0x%" PRIx64 " +%u\n", head, win, dd->bytes);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_WINDOW, win, DESC_ID(*dd),
+                       true);
         return false;
     }
     return true;
@@ -403,30 +520,59 @@ static void fpgray_fault_delay(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
     qemu_mutex_unlock(&s->lock);
 }
 
-/*
- * Write the head descriptor's done word and move on; in an enter()ed
- * section. The controller state changes only here, after the check of the
- * epoch: an aborted descriptor never completes.
- */
-static void fpgray_complete(FPGRayState *s, FPGRayDma *d,
-                            const struct fpg_dma_desc *dd, uint32_t blocks)
+/* The head descriptor is done: move on. With the lock held. */
+static void fpgray_advance(FPGRayDma *d, uint32_t blocks)
 {
-    uint32_t le = cpu_to_le32(FPG_DONE_VALID | DESC_ID(*dd));
-    uint64_t at = done_addr(d, d->head);
-
-    if (pci_dma_write(&s->pdev, at, &le, 4) != MEMTX_OK) {
-        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, 0, false);
-        return;
-    }
     d->completed++;
     d->blocks += blocks;
     d->head = (d->head + 1) % d->size; /* size cannot change while queued */
     d->queued--;
     d->busy = false;
     d->have = 0;
-    if (dd->ctrl & FPG_DESC_IRQ) {
-        fpgray_update_irq(s, is_rd(s, d) ? FPG_IRQ_RD_DONE : FPG_IRQ_WR_DONE);
+}
+
+/*
+ * Write the head descriptor's done word and move on; with card_lock held.
+ * The controller state changes only here, in the same locked section as
+ * the done word and after the check of the epoch: an aborted descriptor
+ * never completes. A descriptor without an interrupt (all but a batch's
+ * last) completes without the BQL; the interrupt needs it.
+ */
+static void fpgray_complete(FPGRayState *s, FPGRayDma *d, uint64_t epoch,
+                            const struct fpg_dma_desc *dd, uint32_t blocks)
+{
+    uint32_t le = cpu_to_le32(FPG_DONE_VALID | DESC_ID(*dd));
+    uint64_t at;
+
+    /* the data reach the guest before the done word that announces them */
+    smp_wmb();
+    if (!(dd->ctrl & FPG_DESC_IRQ)) {
+        qemu_mutex_lock(&s->lock);
+        if (fpgray_void(s, d, epoch)) {
+            qemu_mutex_unlock(&s->lock);
+            return;
+        }
+        if (fpgray_ram_rw(s, done_addr(d, d->head), &le, 4, true)) {
+            fpgray_advance(d, blocks);
+            qemu_mutex_unlock(&s->lock);
+            return;
+        }
+        qemu_mutex_unlock(&s->lock);
     }
+    if (!fpgray_enter(s, d, epoch)) {
+        return;
+    }
+    at = done_addr(d, d->head);
+    if (pci_dma_write(&s->pdev, at, &le, 4) != MEMTX_OK) {
+        fpgray_dma_fail(s, d, FPG_DMA_E_TABLE, at, 0, false);
+    } else {
+        fpgray_advance(d, blocks);
+        if (dd->ctrl & FPG_DESC_IRQ) {
+            fpgray_update_irq(s, is_rd(s, d) ? FPG_IRQ_RD_DONE
+                                             : FPG_IRQ_WR_DONE);
+        }
+    }
+    fpgray_leave(s);
 }
 
 /*
@@ -498,33 +644,28 @@ static bool fpgray_run_rd(FPGRayState *s)
     qemu_mutex_lock(&s->lock);
     epoch = d->epoch;
     qemu_mutex_unlock(&s->lock);
-    if (!fpgray_enter(s, d, epoch)) {
-        return true;
-    }
-    if (!d->queued || (d->status & FPG_DMA_STATUS_ERROR) ||
-        !fpgray_fetch_desc(s, d, &dd)) {
-        fpgray_leave(s);
+    if (!fpgray_fetch_desc(s, d, epoch, &dd)) {
         return true;
     }
     src = ((uint64_t)dd.src_hi << 32) | dd.src_lo;
-    if (pci_dma_read(&s->pdev, src, s->rd_buf, dd.bytes) != MEMTX_OK) {
-        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: read descriptor %u: host "
-                      "address 0x%" PRIx64 " not readable\n", d->head, src);
-        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, src, DESC_ID(dd), true);
-        fpgray_leave(s);
+    switch (fpgray_guest_rw(s, d, epoch, src, s->rd_buf, dd.bytes, false)) {
+    case FPGRAY_ACC_OK:
+        break;
+    case FPGRAY_ACC_STALE:
+        return true;
+    case FPGRAY_ACC_FAULT:
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: read descriptor: host "
+                      "address 0x%" PRIx64 " not readable\n", src);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_HOST_ADDR, src, DESC_ID(dd),
+                       true);
         return true;
     }
-    fpgray_leave(s);
-
     if (!fpgray_feed(s, epoch, (const struct fpg_block *)s->rd_buf,
                      dd.bytes / 16)) {
         return true;
     }
     fpgray_fault_delay(s, d, epoch);
-    if (fpgray_enter(s, d, epoch)) {
-        fpgray_complete(s, d, &dd, dd.bytes / 16);
-        fpgray_leave(s);
-    }
+    fpgray_complete(s, d, epoch, &dd, dd.bytes / 16);
     return true;
 }
 
@@ -538,24 +679,28 @@ static bool fpgray_run_wr(FPGRayState *s)
     struct fpg_dma_desc dd;
     uint64_t epoch, dst;
     uint32_t need, have;
+    bool busy;
     size_t got;
 
     qemu_mutex_lock(&s->lock);
     epoch = d->epoch;
-    if (!d->busy) {
-        qemu_mutex_unlock(&s->lock);
-        if (!fpgray_enter(s, d, epoch)) {
+    busy = d->busy;
+    qemu_mutex_unlock(&s->lock);
+    if (!busy) {
+        if (!fpgray_fetch_desc(s, d, epoch, &dd)) {
             return true;
         }
-        if (!d->queued || (d->status & FPG_DMA_STATUS_ERROR) ||
-            !fpgray_fetch_desc(s, d, &d->cur)) {
-            fpgray_leave(s);
+        qemu_mutex_lock(&s->lock);
+        if (fpgray_void(s, d, epoch)) {
+            qemu_mutex_unlock(&s->lock);
             return true;
         }
+        d->cur = dd;
         d->busy = true;
         d->have = 0;
-        qemu_mutex_unlock_iothread();
+        qemu_mutex_unlock(&s->lock);
     }
+    qemu_mutex_lock(&s->lock);
     dd = d->cur;
     have = d->have;
     qemu_mutex_unlock(&s->lock);
@@ -580,22 +725,20 @@ static bool fpgray_run_wr(FPGRayState *s)
 
     fpgray_sync(s);
     dst = ((uint64_t)dd.dst_hi << 32) | dd.dst_lo;
-    if (!fpgray_enter(s, d, epoch)) {
+    switch (fpgray_guest_rw(s, d, epoch, dst, s->wr_buf, dd.bytes, true)) {
+    case FPGRAY_ACC_OK:
+        break;
+    case FPGRAY_ACC_STALE:
+        return true;
+    case FPGRAY_ACC_FAULT:
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: write descriptor: host "
+                      "address 0x%" PRIx64 " not writable\n", dst);
+        fpgray_fail_at(s, d, epoch, FPG_DMA_E_HOST_ADDR, dst, DESC_ID(dd),
+                       true);
         return true;
     }
-    if (pci_dma_write(&s->pdev, dst, s->wr_buf, dd.bytes) != MEMTX_OK) {
-        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: write descriptor %u: host "
-                      "address 0x%" PRIx64 " not writable\n", d->head, dst);
-        fpgray_dma_fail(s, d, FPG_DMA_E_HOST_ADDR, dst, DESC_ID(dd), true);
-        fpgray_leave(s);
-        return true;
-    }
-    fpgray_leave(s);
     fpgray_fault_delay(s, d, epoch);
-    if (fpgray_enter(s, d, epoch)) {
-        fpgray_complete(s, d, &dd, need);
-        fpgray_leave(s);
-    }
+    fpgray_complete(s, d, epoch, &dd, need);
     return true;
 }
 

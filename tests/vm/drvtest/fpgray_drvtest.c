@@ -344,7 +344,8 @@ static void test_concurrent(void)
 static void test_during(void)
 {
 	int fd = open_dev(0), fd2 = open_dev(0), status;
-	const uint32_t n = 1024000;
+	/* 64 MiB: long enough to be still running after the checks below */
+	const uint32_t n = 1u << 22;
 	pid_t kid;
 
 	ready_init();
@@ -660,22 +661,43 @@ static volatile uint32_t *map_bar(const char *bdf_or_dev)
 #define BAR32(bar, off) ((bar)[(off) / 4])
 
 /*
- * The read controller's table is pointed at an address with no memory
- * behind it whenever the controller is idle between two batches: its next
- * descriptor fetch fails and the controller halts. The transfer must end
- * with -EIO at once, not wait for its deadline.
+ * The card's bus mastering is switched off in its PCI command register
+ * (through sysfs) while a transfer runs: its next DMA access fails and the
+ * controller halts. The transfer must end with -EIO at once, not wait for
+ * its deadline. (A halted engine, whichever descriptor it halts on: the
+ * driver keeps both rings busy, so the controller never idles where a
+ * register poke could change its table.)
  */
+static int set_bus_master(const char *dev, int on)
+{
+	char path[256], link[256];
+	uint16_t cmd;
+	ssize_t l;
+	int fd, ok;
+
+	snprintf(path, sizeof(path), "/sys/class/fpgray/%s/device", strrchr(dev, '/') + 1);
+	l = readlink(path, link, sizeof(link) - 1);
+	if (l < 0)
+		return 0;
+	link[l] = 0;
+	snprintf(path, sizeof(path), "/sys/bus/pci/devices/%s/config", strrchr(link, '/') + 1);
+	fd = open(path, O_RDWR);
+	if (fd < 0)
+		return 0;
+	ok = pread(fd, &cmd, 2, 4) == 2;
+	cmd = on ? cmd | 4 : cmd & ~4;	/* PCI_COMMAND_MASTER */
+	ok = ok && pwrite(fd, &cmd, 2, 4) == 2;
+	close(fd);
+	return ok;
+}
+
 static void test_dmaerror(void)
 {
-	volatile uint32_t *bar = map_bar(dev_path);
 	const uint32_t n = 1024000;
 	double t0, took;
-	int status, r = 1, pokes = 0;
+	int status, r = 1, off;
 	pid_t kid;
 
-	CHECK(bar != NULL, "BAR0 mapped");
-	if (!bar)
-		return;
 	ready_init();
 	kid = fork();
 	if (kid == 0) {
@@ -690,24 +712,22 @@ static void test_dmaerror(void)
 		_exit(r == -EIO ? 0 : 1);
 	}
 	ready_wait();
+	usleep(20000);
 	t0 = now();
-	while (waitpid(kid, &status, WNOHANG) == 0) {
-		BAR32(bar, FPG_DMA_RD_OFFSET + FPG_DMA_TABLE_HI) = 0xffffu;
-		pokes++;
-		usleep(200);
-	}
+	off = set_bus_master(dev_path, 0);
+	CHECK(off, "bus mastering switched off during the transfer");
+	waitpid(kid, &status, 0);
 	took = now() - t0;
+	CHECK(set_bus_master(dev_path, 1), "bus mastering on again");
 	CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "-EIO for a halted engine");
-	CHECK(took < 5, "-EIO after %.1f s (%d pokes), the deadline was 20 s", took, pokes);
+	CHECK(took < 5, "-EIO after %.1f s, the deadline was 20 s", took);
 	{
 		int fd = open_dev(0);
 
-		/* a poke may have landed after the driver's own reset */
 		CHECK(ioctl(fd, FPGRAY_IOC_RESET) == 0, "reset");
 		CHECK(check_nop_inv(fd, 1025), "the card works after");
 		close(fd);
 	}
-	munmap((void *)bar, FPG_BAR_SIZE);
 }
 
 static int write_sysfs(const char *path, const char *val)
@@ -1072,39 +1092,68 @@ static void test_engine_off(const char *bdf)
 	munmap((void *)bar, FPG_BAR_SIZE);
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/*
+ * NOP pass-through at 1 and 64 MiB and the one-unit round trip. The host
+ * is shared and the guest emulated: every figure is the best and the median
+ * of several runs, printed as "bench-row: CASE METRIC BEST MEDIAN UNIT" for
+ * make bench's summary. Every run's output is checked against its input
+ * (NOP echoes its units): a fast transfer that moves wrong data fails.
+ */
 static void test_bench(void)
 {
 	int fd = open_dev(0), k;
 	size_t sizes[] = { 1u << 16, 1u << 22 };	/* 1 MiB, 64 MiB */
+	double t[200];
 
 	for (k = 0; k < 2; k++) {
 		size_t n = sizes[k];
 		uint32_t *in = blocks(n), *out = blocks(n);
-		double t0, best = 1e30;
-		int rep;
+		int rep, reps = k ? 7 : 21, ok = 1;
 
 		fill(in, n * 4, 1);
-		for (rep = 0; rep < 3; rep++) {
+		for (rep = 0; rep < reps; rep++) {
+			double t0;
+
+			memset(out, 0, n * 16);
 			t0 = now();
-			CHECK(xfer(fd, FPG_OP_NOP, (uint32_t)n, 0, in, out, 1, 1, 1, 0) == 0,
-			      "bench NOP");
-			if (now() - t0 < best)
-				best = now() - t0;
+			ok &= xfer(fd, FPG_OP_NOP, (uint32_t)n, 0, in, out, 1, 1, 1, 0) == 0;
+			t[rep] = now() - t0;
+			ok &= !memcmp(in, out, n * 16);
 		}
-		printf("bench: NOP %zu MiB: %.3f GB/s (each way)\n", n * 16 >> 20,
-		       n * 16 / best / 1e9);
+		CHECK(ok, "bench NOP %zu MiB: every run ok, output = input", n * 16 >> 20);
+		qsort(t, reps, sizeof(t[0]), cmp_double);
+		printf("bench: NOP %zu MiB: %.3f GB/s (each way; best of %d, median %.3f)\n",
+		       n * 16 >> 20, n * 16 / t[0] / 1e9, reps, n * 16 / t[reps / 2] / 1e9);
+		printf("bench-row: nop-%zumib gbps-each-way %.4f %.4f GB/s\n", n * 16 >> 20,
+		       n * 16 / t[0] / 1e9, n * 16 / t[reps / 2] / 1e9);
 		free(in);
 		free(out);
 	}
 	{
 		uint32_t *in = blocks(1), *out = blocks(1);
-		double t0 = now();
-		int i;
+		int i, n = 200, ok = 1;
 
 		fill(in, 4, 2);
-		for (i = 0; i < 200; i++)
-			xfer(fd, FPG_OP_NOP, 1, 0, in, out, 1, 1, 1, 0);
-		printf("bench: one-unit round trip %.1f us\n", (now() - t0) / 200 * 1e6);
+		for (i = 0; i < n; i++) {
+			double t0 = now();
+
+			out[0] = 0;
+			ok &= xfer(fd, FPG_OP_NOP, 1, 0, in, out, 1, 1, 1, 0) == 0;
+			t[i] = now() - t0;
+			ok &= !memcmp(in, out, 16);
+		}
+		CHECK(ok, "bench one unit: every call ok, output = input");
+		qsort(t, n, sizeof(t[0]), cmp_double);
+		printf("bench: one-unit round trip %.1f us (best; median %.1f us, of %d)\n",
+		       t[0] * 1e6, t[n / 2] * 1e6, n);
+		printf("bench-row: one-unit round-trip %.2f %.2f us\n", t[0] * 1e6, t[n / 2] * 1e6);
 	}
 	close(fd);
 }
