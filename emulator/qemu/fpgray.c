@@ -349,13 +349,13 @@ static bool fpgray_void(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
 static bool fpgray_ram_rw(FPGRayState *s, uint64_t addr, void *buf,
                           uint32_t len, bool to_guest)
 {
-    MemoryRegionCache cache = MEMORY_REGION_CACHE_INVALID;
-    bool direct;
-
 #ifdef CONFIG_FUZZ
     /* generic-fuzz fills DMA reads from its hook, which relies on the BQL */
     return false;
-#endif
+#else
+    MemoryRegionCache cache = MEMORY_REGION_CACHE_INVALID;
+    bool direct;
+
     direct = address_space_cache_init(&cache, pci_get_address_space(&s->pdev),
                                       addr, len, to_guest) >= len &&
              cache.ptr;
@@ -368,6 +368,7 @@ static bool fpgray_ram_rw(FPGRayState *s, uint64_t addr, void *buf,
     }
     address_space_cache_destroy(&cache);
     return direct;
+#endif
 }
 
 typedef enum FPGRayAccess {
