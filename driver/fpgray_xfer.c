@@ -179,7 +179,9 @@ static int run_batches(struct fpgray_xfer *x,
 	u32 cur = 0;
 	int ret;
 
-	memset(b, 0, 2 * sizeof(*b));
+	empty_batch(&b[0]);
+	empty_batch(&b[1]);
+	b[0].base = 0;
 	b[1].base = src->max_batch;
 	ret = src->prepare(x);
 	if (ret)
