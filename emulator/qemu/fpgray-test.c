@@ -1096,6 +1096,61 @@ static void test_reserved_desc_fields(void)
  * Defect 12: ABORT completes every queued descriptor with ABORTED. Three
  * write descriptors wait for results whose input never comes.
  */
+/*
+ * DMA aimed at the card's own BAR re-enters the device from inside it (its
+ * lock and the BQL held): refused, reads all ones and writes nothing. It
+ * froze the whole VM before (the worker waited for its own lock with the
+ * BQL held). Input read from the BAR, results written to it, then the
+ * descriptor table itself in the BAR; the monitor answers, and the card
+ * works after an abort.
+ */
+static void test_dma_into_own_bar(void)
+{
+    Card *c = card_open(NULL);
+    uint64_t bar = c->bar.addr;
+    uint32_t s, done, st;
+    int waited;
+    QDict *rsp;
+
+    g_assert(bar);
+    dma_setup(c);
+    s = post(c, true, bar, 16, FPG_DESC_IRQ);
+    done = wait_done(c, true, s);
+    g_assert_cmphex(done & (FPG_DONE_VALID | FPG_DONE_ERROR), ==,
+                    FPG_DONE_VALID);
+    /* an idle card's results are empty words: all ones, aimed at IRQ_MASK */
+    g_assert_cmphex(rd32(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK), ==, 0);
+    s = post(c, false, bar + FPG_DMA_IRQ_OFFSET, 16, 0);
+    done = wait_done(c, false, s);
+    g_assert_cmphex(done & (FPG_DONE_VALID | FPG_DONE_ERROR), ==,
+                    FPG_DONE_VALID);
+    g_assert_cmphex(rd32(c, FPG_DMA_IRQ_OFFSET + FPG_IRQ_MASK), ==, 0);
+    /* a table in the BAR: the descriptor reads as all ones, reserved bits
+     * set, so the controller halts with TABLE */
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_TABLE_LO, (uint32_t)bar);
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_TABLE_HI, (uint32_t)(bar >> 32));
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ENABLE);
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_LAST_PTR, 0);
+    for (waited = 0; waited < WAIT_US; waited += 100) {
+        st = rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS);
+        if (st & FPG_DMA_STATUS_ERROR) {
+            break;
+        }
+        g_usleep(100);
+    }
+    g_assert_cmphex(st & FPG_DMA_STATUS_ERROR, ==, FPG_DMA_STATUS_ERROR);
+    g_assert_cmpuint((st >> FPG_DMA_STATUS_ECODE_SHIFT) & 0xff, ==,
+                     FPG_DMA_E_TABLE);
+    rsp = qtest_qmp(c->qts, "{ 'execute': 'query-status' }");
+    g_assert(qdict_haskey(rsp, "return"));
+    qobject_unref(rsp);
+    wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ABORT);
+    wr32(c, FPG_REG_OFFSET(FPG_REG_ERROR), FPG_ERR_ALL);
+    nop_works(c);
+    card_close(c);
+}
+
 static void test_abort_reports_aborted(void)
 {
     Card *c = card_open(NULL);
@@ -1166,6 +1221,7 @@ int main(int argc, char **argv)
     qtest_add_func("/fpgray/issue11/access-widths", test_access_widths);
     qtest_add_func("/fpgray/issue11/reserved-desc-fields",
                    test_reserved_desc_fields);
+    qtest_add_func("/fpgray/issue12/dma-into-own-bar", test_dma_into_own_bar);
     qtest_add_func("/fpgray/issue11/abort-reports-aborted",
                    test_abort_reports_aborted);
     return g_test_run();

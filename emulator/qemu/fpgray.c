@@ -171,6 +171,17 @@ struct FPGRayState {
 #endif
 };
 
+/*
+ * True while this thread is in the device with its lock (and the BQL)
+ * held: in an MMIO handler, or the worker in an enter()ed section, where
+ * it reaches guest memory that is not plain RAM. An access of a card's BAR
+ * from there is DMA re-entering a device (a descriptor table, a data
+ * buffer or a done word aimed at a BAR): the lock is not recursive and the
+ * BQL is held, so it would freeze the VM. It is refused instead: it reads
+ * all ones and writes nothing (docs/device.md, section 11).
+ */
+static __thread bool fpgray_inside;
+
 static void fpgray_start_worker(FPGRayState *s);
 static void fpgray_push_op(FPGRayState *s, const FPGRayOp *op);
 static void fpgray_reap(void *opaque);
@@ -313,11 +324,13 @@ static bool fpgray_enter(FPGRayState *s, FPGRayDma *d, uint64_t epoch)
         qemu_mutex_unlock_iothread();
         return false;
     }
+    fpgray_inside = true;
     return true;
 }
 
 static void fpgray_leave(FPGRayState *s)
 {
+    fpgray_inside = false;
     qemu_mutex_unlock(&s->lock);
     qemu_mutex_unlock_iothread();
 }
@@ -794,6 +807,7 @@ static void fpgray_card_reset_hook(void *opaque, int by_watchdog)
      * would, under the BQL (it bumps the epoch) */
     qemu_mutex_lock_iothread();
     qemu_mutex_lock(&s->lock);
+    fpgray_inside = true;
     if (!s->stopping) {
         fpgray_dma_abort(s, &s->rd, true);
         fpgray_dma_abort(s, &s->wr, true);
@@ -804,6 +818,7 @@ static void fpgray_card_reset_hook(void *opaque, int by_watchdog)
             fpgray_update_irq(s, FPG_IRQ_WATCHDOG);
         }
     }
+    fpgray_inside = false;
     qemu_mutex_unlock(&s->lock);
     qemu_mutex_unlock_iothread();
 }
@@ -1203,12 +1218,18 @@ static uint64_t fpgray_mmio_read(void *opaque, hwaddr addr, unsigned size)
     FPGRayState *s = opaque;
     uint32_t val;
 
+    if (fpgray_inside) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: DMA read of a card's BAR "
+                      "(0x%" HWADDR_PRIx ") refused\n", addr);
+        return UINT64_MAX;
+    }
     if (!fpgray_access_ok(addr, size)) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: %u-byte read at 0x%"
                       HWADDR_PRIx "\n", size, addr);
         return UINT64_MAX;
     }
     qemu_mutex_lock(&s->lock);
+    fpgray_inside = true;
     if (s->stopping) {
         val = FPG_EMPTY_WORD;
     } else if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
@@ -1222,6 +1243,7 @@ static uint64_t fpgray_mmio_read(void *opaque, hwaddr addr, unsigned size)
     } else {
         val = fpgray_card_mmio_read(s, (uint32_t)addr);
     }
+    fpgray_inside = false;
     qemu_mutex_unlock(&s->lock);
     return val;
 }
@@ -1231,12 +1253,18 @@ static void fpgray_mmio_write(void *opaque, hwaddr addr, uint64_t val,
 {
     FPGRayState *s = opaque;
 
+    if (fpgray_inside) {
+        qemu_log_mask(LOG_GUEST_ERROR, "fpgray: DMA write of a card's BAR "
+                      "(0x%" HWADDR_PRIx ") refused\n", addr);
+        return;
+    }
     if (!fpgray_access_ok(addr, size)) {
         qemu_log_mask(LOG_GUEST_ERROR, "fpgray: %u-byte write at 0x%"
                       HWADDR_PRIx " ignored\n", size, addr);
         return;
     }
     qemu_mutex_lock(&s->lock);
+    fpgray_inside = true;
     if (s->stopping) {
         /* being unplugged: nothing to do */
     } else if (addr >= FPG_DMA_RD_OFFSET && addr < FPG_DMA_RD_OFFSET + 0x100) {
@@ -1252,6 +1280,7 @@ static void fpgray_mmio_write(void *opaque, hwaddr addr, uint64_t val,
     } else {
         fpgray_card_mmio_write(s, (uint32_t)addr, val);
     }
+    fpgray_inside = false;
     qemu_mutex_unlock(&s->lock);
 }
 
