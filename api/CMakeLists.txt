@@ -2,11 +2,12 @@
 # in-process card), so a renderer links one library.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYOBJ REQUIRED IMPORTED_TARGET tinyobjloader)
-pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 
 set(FPGRAY_API_SOURCES
   src/error.cpp
   src/mesh_io.cpp
+  src/ply_reader.cpp
+  src/off_reader.cpp
   src/kdtree_builder.cpp
   src/backend_emu.cpp
   src/backend_kernel.cpp
@@ -28,7 +29,7 @@ target_include_directories(fpgray_api_obj PUBLIC
   PRIVATE ${PROJECT_SOURCE_DIR}/emulator/core)
 # the builder's float arithmetic must be pbrt's, bit for bit
 target_compile_options(fpgray_api_obj PRIVATE -ffp-contract=off -fno-fast-math)
-target_link_libraries(fpgray_api_obj PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP)
+target_link_libraries(fpgray_api_obj PRIVATE PkgConfig::TINYOBJ)
 # export only the API (FPGRAY_API): the backends and the card model are
 # hidden, so they are no part of the ABI
 set_target_properties(fpgray_api_obj PROPERTIES CXX_VISIBILITY_PRESET hidden
@@ -48,19 +49,20 @@ foreach(kind SHARED STATIC)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${tgt} PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP
+  target_link_libraries(${tgt} PRIVATE PkgConfig::TINYOBJ
                         PUBLIC Threads::Threads)
   set_target_properties(${tgt} PROPERTIES OUTPUT_NAME fpgray EXPORT_NAME ${tgt})
 endforeach()
 set_target_properties(fpgray PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 1)
 
 # fpgray_mesh: mesh input alone, for tests of the card model
-add_library(fpgray_mesh STATIC src/mesh_io.cpp src/error.cpp)
+add_library(fpgray_mesh STATIC src/mesh_io.cpp src/ply_reader.cpp src/off_reader.cpp
+  src/error.cpp)
 target_include_directories(fpgray_mesh PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_link_libraries(fpgray_mesh PRIVATE PkgConfig::TINYOBJ PkgConfig::ASSIMP)
+target_link_libraries(fpgray_mesh PRIVATE PkgConfig::TINYOBJ)
 
 # --- installation: headers, libraries, pkg-config, CMake package ---------
 include(CMakePackageConfigHelpers)

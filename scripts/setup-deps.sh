@@ -8,7 +8,7 @@ set -euo pipefail
 host_pkgs=(build-essential cmake ninja-build pkg-config
   libgtest-dev          # GoogleTest: the test suites
   libembree-dev         # Embree 3.13: reference oracle and speed baseline
-  libassimp-dev         # PLY and OFF mesh input
+  libassimp-dev         # the PLY/OFF readers' test oracle
   libtinyobjloader-dev  # OBJ mesh input in file order
   libpci-dev            # fpgray-info: PCI device discovery
   libpng-dev            # PNG output of the examples

@@ -27,6 +27,8 @@ add_executable(test_core
 target_link_libraries(test_core PRIVATE fpgray_test_support GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+add_subdirectory(mesh)
+
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/api/CMakeLists.txt")
   add_subdirectory(api)
 endif()

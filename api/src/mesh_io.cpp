@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Mesh input: OBJ through tinyobjloader (it keeps faces in file order
 // across groups and materials; assimp's OBJ importer regroups faces by
-// material), PLY and OFF through assimp. Polygons are fan-triangulated here,
-// not by the libraries, so primitive ids are (polygon order, fan order).
+// material), PLY and OFF through the library's own readers (ply_reader.cpp,
+// off_reader.cpp: assimp crashed on malformed ones). Polygons are
+// fan-triangulated here, not by the libraries, so primitive ids are
+// (polygon order, fan order).
 #include "fpgray/mesh.hpp"
 
-#include <assimp/cimport.h>
-#include <assimp/scene.h>
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -15,16 +15,51 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <memory>
 
 #include "fpgray/error.hpp"
+#include "mesh_readers.hpp"
 
 namespace fpgray {
+namespace detail {
+
+void mesh_fail(const std::string &path, const std::string &why)
+{
+    throw Error(ErrorCode::MeshFormat, path + ": " + why);
+}
+
+std::string read_mesh_file(const std::string &path)
+{
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        throw Error(ErrorCode::MeshFormat, path + ": cannot open", errno);
+    std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    if (f.bad())
+        throw Error(ErrorCode::MeshFormat, path + ": read error", errno);
+    return data;
+}
+
+// Triangles of a polygon, with where they came from.
+void add_fan(Mesh &m, const uint32_t *poly, size_t n, uint32_t part, uint32_t face)
+{
+    for (size_t k = 1; k + 1 < n; ++k) {
+        m.indices.push_back(poly[0]);
+        m.indices.push_back(poly[k]);
+        m.indices.push_back(poly[k + 1]);
+        m.sources.push_back(Mesh::Source{part, face});
+    }
+}
+
+}  // namespace detail
+
 namespace {
+
+using detail::add_fan;
 
 [[noreturn]] void fail(const std::string &path, const std::string &why)
 {
-    throw Error(ErrorCode::MeshFormat, path + ": " + why);
+    detail::mesh_fail(path, why);
 }
 
 std::string extension(const std::string &path)
@@ -43,17 +78,6 @@ void check_readable(const std::string &path)
     std::ifstream f(path, std::ios::binary);
     if (!f)
         throw Error(ErrorCode::MeshFormat, path + ": cannot open", errno);
-}
-
-// Triangles of a polygon, with where they came from.
-void add_fan(Mesh &m, const uint32_t *poly, size_t n, uint32_t part, uint32_t face)
-{
-    for (size_t k = 1; k + 1 < n; ++k) {
-        m.indices.push_back(poly[0]);
-        m.indices.push_back(poly[k]);
-        m.indices.push_back(poly[k + 1]);
-        m.sources.push_back(Mesh::Source{part, face});
-    }
 }
 
 // What tinyobjloader lets through silently: a non-finite or missing vertex
@@ -138,45 +162,6 @@ Mesh load_obj(const std::string &path)
     return m;
 }
 
-Mesh load_with_assimp(const std::string &path)
-{
-    // No post-processing: no triangulation, no vertex joining, no reordering.
-    std::unique_ptr<const aiScene, void (*)(const aiScene *)> scene(
-        aiImportFile(path.c_str(), 0), aiReleaseImport);
-    if (!scene)
-        fail(path, aiGetErrorString());
-    Mesh m;
-    std::vector<uint32_t> poly;
-    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
-        const aiMesh *am = scene->mMeshes[i];
-        const uint32_t base = uint32_t(m.vertex_count());
-        m.parts.push_back(am->mName.C_Str());
-        for (unsigned v = 0; v < am->mNumVertices; ++v) {
-            const aiVector3D &p = am->mVertices[v];
-            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-                fail(path, "vertex " + std::to_string(v) + " is not finite");
-            m.positions.push_back(am->mVertices[v].x);
-            m.positions.push_back(am->mVertices[v].y);
-            m.positions.push_back(am->mVertices[v].z);
-        }
-        for (unsigned f = 0; f < am->mNumFaces; ++f) {
-            const aiFace &face = am->mFaces[f];
-            if (face.mNumIndices < 3)
-                fail(path, "face " + std::to_string(f) + " has " +
-                               std::to_string(face.mNumIndices) +
-                               " vertices: lines and points are not surfaces");
-            poly.clear();
-            for (unsigned k = 0; k < face.mNumIndices; ++k) {
-                if (face.mIndices[k] >= am->mNumVertices)
-                    fail(path, "face refers to a vertex that does not exist");
-                poly.push_back(base + face.mIndices[k]);
-            }
-            add_fan(m, poly.data(), poly.size(), i, f);
-        }
-    }
-    return m;
-}
-
 const char kMeshMagic[8] = {'R', 'T', 'M', 'E', 'S', 'H', '1', '\0'};
 
 Mesh load_bin(const std::string &path)
@@ -221,8 +206,10 @@ Mesh load_mesh(const std::string &path)
     Mesh m;
     if (ext == "obj")
         m = load_obj(path);
-    else if (ext == "ply" || ext == "off")
-        m = load_with_assimp(path);
+    else if (ext == "ply")
+        m = detail::load_ply(path);
+    else if (ext == "off")
+        m = detail::load_off(path);
     else if (ext == "bin")
         m = load_bin(path);
     else

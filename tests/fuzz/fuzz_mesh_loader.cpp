@@ -1,13 +1,9 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: the mesh loaders (OBJ through tinyobjloader, PLY and
-// OFF through assimp, RTMESH1 .bin our own) on arbitrary bytes. The first
-// byte picks the format; the rest is the file.
-//
-// PLY and OFF are left out unless FPGRAY_FUZZ_ASSIMP=1: Debian's assimp
-// (5.2.5) dies with SIGSEGV on a malformed OFF file, leaks on a malformed
-// PLY file and loops on another, each within seconds (reproducers in
-// tests/fuzz/findings/, docs/reliability.md). They stay out until
-// load_mesh() no longer hands these files to assimp.
+// libFuzzer target: the mesh loaders (OBJ through tinyobjloader; PLY, OFF
+// and RTMESH1 .bin the library's own) on arbitrary bytes. The first byte
+// picks the format; the rest is the file. corpus/mesh_loader/assimp-* are
+// the files that crashed, leaked and hung assimp 5.2.5, which read PLY and
+// OFF before the library had its own readers (docs/reliability.md).
 //   - a file either loads or is refused with fpgray::Error (MeshFormat),
 //     nothing else escapes;
 //   - a loaded mesh is well formed: whole triangles, at least one, every
@@ -34,11 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const char *t = getenv("TMPDIR");
         dir = t && *t ? t : "/tmp";
     }
-    static const bool with_assimp = getenv("FPGRAY_FUZZ_ASSIMP") &&
-                                    std::string(getenv("FPGRAY_FUZZ_ASSIMP")) == "1";
-    unsigned fmt = data[0] % 4;
-    if ((fmt == 1 || fmt == 2) && !with_assimp)
-        fmt = fmt == 1 ? 0 : 3;  // OBJ or RTMESH1 instead
+    const unsigned fmt = data[0] % 4;
     const std::string path = dir + "/fpgray-fuzz-mesh-" + std::to_string(getpid()) +
                              "." + ext[fmt];
     FILE *f = std::fopen(path.c_str(), "wb");
