@@ -69,7 +69,11 @@ cp "$k/arch/x86/boot/bzImage" "$tmp/bzImage"
 # Module.symvers, .config); drop the objects
 find "$k" -name '*.o' ! -path "$k/scripts/*" ! -path "$k/tools/*" -delete
 rm -f "$k/vmlinux" "$k/vmlinux.a" "$k/arch/x86/boot/compressed/vmlinux"
-echo "$(( $(date +%s) - start )) s on $(nproc) cores, -j$jobs" > "$tmp/build-time"
+# CPU time (user + sys of every process the build ran, bash's times): what
+# the build costs independent of how loaded the machine was
+times > "$tmp/times"	# in this shell: a subshell's children are not the build's
+cpu=$(sed -n 2p "$tmp/times" | awk '{ n = 0; for (i = 1; i <= 2; i++) { split($i, t, /[ms]/); n += t[1] * 60 + t[2] } printf "%d", n }')
+echo "$(( $(date +%s) - start )) s on $(nproc) cores, -j$jobs, $cpu s CPU (user+sys)" > "$tmp/build-time"
 mv "$log" "$tmp/build.log.done"
 trap - EXIT
 rm -rf "$out"	# an incomplete one (an older recipe)
