@@ -12,6 +12,7 @@ set(FPGRAY_API_SOURCES
   src/backend_kernel.cpp
   src/line_allocator.cpp
   src/card.cpp
+  src/card_group.cpp
   src/job.cpp
   src/device.cpp
   src/thesis_api.cpp)

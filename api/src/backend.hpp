@@ -30,6 +30,19 @@ public:
     // checks it and does not pass it on.
     virtual uint32_t reset() = 0;
     virtual DeviceInfo info() = 0;
+
+    // Scene slots and RAM handed out by the card's owner across processes
+    // (fpgray.ko since FPGRAY_IOC_ALLOC). Where there is none (the
+    // in-process card, an older driver) the library's own table is the
+    // card's: shares_card_resources() is false and alloc_scene is not called.
+    virtual bool shares_card_resources() const { return false; }
+    // Throws InvalidArgument when every slot is taken, SceneTooLarge when
+    // no free range of `lines` lines is left.
+    virtual void alloc_scene(uint64_t /*lines*/, uint32_t * /*slot*/, uint32_t * /*first*/)
+    {
+        throw Error(ErrorCode::NotSupported, "this card's resources are the library's own");
+    }
+    virtual void free_scene(uint32_t /*slot*/, uint32_t /*first*/, uint64_t /*lines*/) noexcept {}
 };
 
 // "emu" or "emu:key=value,...": threads, functions, ram_mib, outbuf, and

@@ -106,11 +106,13 @@ fpg_card_config parse_spec(const std::string &spec, EmuFaults *faults)
             faults->stall_after = v;
         else if (key == "fault_reset_at")
             faults->reset_at = v;
+        else if (key == "card")
+            (void)v;  // only the card's name: "emu:card=1" is another card than "emu"
         else
             throw Error(ErrorCode::NoDevice,
                         "unknown emu option '" + key +
-                            "' (threads, functions, ram_mib, outbuf, fault_stall_after, "
-                            "fault_reset_at, design)");
+                            "' (card, threads, functions, ram_mib, outbuf, "
+                            "fault_stall_after, fault_reset_at, design)");
     }
     return cfg;
 }

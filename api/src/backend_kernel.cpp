@@ -34,6 +34,7 @@ public:
             throw Error(ErrorCode::NoDevice, path + ": not an FPGRay device", e);
         }
         outbuf_blocks_ = in.outbuf_blocks;
+        ram_lines_ = in.ram_lines;
         if (in.abi_version != FPGRAY_ABI_VERSION) {
             ::close(fd_);
             throw Error(ErrorCode::NoDevice, path + ": driver ABI " +
@@ -41,6 +42,44 @@ public:
                                                  ", library ABI " +
                                                  std::to_string(FPGRAY_ABI_VERSION));
         }
+        // does the driver hand out slots and RAM? (-ENOTTY before it did;
+        // lines = 0 is refused with -EINVAL by one that does)
+        fpgray_alloc probe{};
+        shares_ = ::ioctl(fd_, FPGRAY_IOC_ALLOC, &probe) < 0 && errno == EINVAL;
+    }
+
+    bool shares_card_resources() const override { return shares_; }
+
+    void alloc_scene(uint64_t lines, uint32_t *slot, uint32_t *first) override
+    {
+        fpgray_alloc a{};
+        a.lines = lines;
+        if (::ioctl(fd_, FPGRAY_IOC_ALLOC, &a) < 0) {
+            const int e = errno;
+            if (e == EBUSY)
+                throw Error(ErrorCode::InvalidArgument,
+                            path_ + ": all 16 scene slots of the card are in use (by this or "
+                                    "other processes): release a Scene first",
+                            e);
+            if (e == ENOSPC)
+                throw Error(ErrorCode::SceneTooLarge,
+                            path_ + ": the scene needs " + std::to_string(lines) +
+                                " RAM lines; no free range that long is left on the card (of " +
+                                std::to_string(ram_lines_) + ", shared by every process)",
+                            e);
+            throw Error(ErrorCode::System, path_ + ": allocating a scene slot", e);
+        }
+        *slot = a.slot;
+        *first = uint32_t(a.first_line);
+    }
+
+    void free_scene(uint32_t slot, uint32_t first, uint64_t lines) noexcept override
+    {
+        fpgray_alloc a{};
+        a.slot = slot;
+        a.first_line = first;
+        a.lines = lines;
+        (void)::ioctl(fd_, FPGRAY_IOC_FREE, &a);  // closing the file frees it anyway
     }
     ~KernelBackend() override { ::close(fd_); }
 
@@ -143,6 +182,8 @@ private:
     std::string path_;
     int fd_ = -1;
     uint32_t outbuf_blocks_ = FPG_OUTBUF_BLOCKS_DEFAULT;
+    uint32_t ram_lines_ = 0;
+    bool shares_ = false;  // the driver hands out slots and RAM
 };
 
 }  // namespace

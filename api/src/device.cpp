@@ -28,6 +28,15 @@ SceneState::~SceneState()
     if (!card)
         return;  // never got a slot
     std::lock_guard<std::mutex> book(card->book_lock);
+    // the driver's allocation is given back whatever happened to the scene
+    struct DriverFree {
+        SceneState *s;
+        ~DriverFree()
+        {
+            if (s->driver_allocated)
+                s->card->backend->free_scene(s->slot, s->first_line, s->lines);
+        }
+    } driver_free{this};
     card->sync_table();
     if (generation != card->table_generation)
         return;  // lost in a reset: the table was cleared with it
@@ -53,15 +62,21 @@ SceneState::~SceneState()
 using detail::DeviceState;
 using detail::SceneState;
 
-uint32_t Scene::slot() const { return state_ ? state_->slot : 0; }
+// A group's scene answers for its first card's (every card holds the same)
+static const SceneState *first_part(const std::shared_ptr<SceneState> &s)
+{
+    return !s ? nullptr : s->parts.empty() ? s.get() : s->parts[0].get();
+}
+
+uint32_t Scene::slot() const { return state_ ? first_part(state_)->slot : 0; }
 const BuildStats &Scene::stats() const
 {
     static const BuildStats none;
     return state_ ? state_->stats : none;
 }
 size_t Scene::triangle_count() const { return state_ ? state_->triangles : 0; }
-uint32_t Scene::first_line() const { return state_ ? state_->first_line : 0; }
-size_t Scene::ram_lines() const { return state_ ? state_->lines : 0; }
+uint32_t Scene::first_line() const { return state_ ? first_part(state_)->first_line : 0; }
+size_t Scene::ram_lines() const { return state_ ? first_part(state_)->lines : 0; }
 
 namespace {
 
@@ -93,8 +108,15 @@ Device::Device(const std::string &name) : impl_(std::make_unique<DeviceState>())
 {
     const bool by_default = name.empty();
     impl_->name = by_default ? default_name() : name;
-    impl_->card = open_card(impl_->name);
-    impl_->batch_limit = std::min<size_t>(kDefaultBatch, impl_->card->max_rays[1]);
+    size_t limit = kDefaultBatch;
+    for (const std::string &m : group_members(impl_->name)) {
+        impl_->cards.push_back(open_card(m));
+        limit = std::min<size_t>(limit, impl_->cards.back()->max_rays[1]);
+    }
+    impl_->card = impl_->cards[0];
+    if (impl_->cards.size() > 1)
+        impl_->group = std::make_unique<GroupRunner>(impl_->cards.size());
+    impl_->batch_limit = limit;
     if (by_default && impl_->name == "emu") {
         impl_->note = "no card: FPGRAY_DEVICE is unset and /dev/fpgray0 does not exist, so "
                       "this is the in-process card model";
@@ -114,22 +136,53 @@ DeviceState &Device::self() const
     return *impl_;
 }
 
+size_t Device::card_count() const { return self().cards.size(); }
+
 DeviceInfo Device::info() const
 {
     DeviceState &d = self();
     DeviceInfo i = d.card->backend->info();
     i.note = d.note;
+    if (d.cards.size() == 1)
+        return i;
+    // a group: what every card has (the functions all have, the smallest
+    // RAM and output buffer), its resets summed
+    i.name = d.name;
+    i.backend = "group of " + std::to_string(d.cards.size()) + " cards: " + i.backend;
+    for (size_t k = 1; k < d.cards.size(); ++k) {
+        const DeviceInfo o = d.cards[k]->backend->info();
+        if (i.backend.find(o.backend) == std::string::npos)
+            i.backend += ", " + o.backend;
+        i.functions &= o.functions;
+        i.ram_lines = std::min(i.ram_lines, o.ram_lines);
+        i.outbuf_blocks = std::min(i.outbuf_blocks, o.outbuf_blocks);
+        i.resets += o.resets;
+    }
     return i;
 }
 
+namespace {
+
+// The one card of a call that addresses a card (registers, raw transfers)
+Card &single_card(DeviceState &d, const char *what)
+{
+    if (d.cards.size() != 1)
+        throw Error(ErrorCode::NotSupported,
+                    std::string(what) + " addresses one card: open a member of the group '" +
+                        d.name + "' as a Device of its own");
+    return *d.card;
+}
+
+}  // namespace
+
 uint32_t Device::read_register(uint32_t word) const
 {
-    return self().card->backend->read_register(word);
+    return single_card(self(), "read_register").backend->read_register(word);
 }
 
 CardStats Device::stats() const
 {
-    Backend &b = *self().card->backend;
+    Backend &b = *single_card(self(), "stats").backend;
     CardStats s;
     const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
     if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_TIMED))
@@ -168,7 +221,7 @@ CardStats Device::stats() const
 
 RayOperations Device::ray_operations(uint32_t index) const
 {
-    Backend &b = *self().card->backend;
+    Backend &b = *single_card(self(), "ray_operations").backend;
     const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
     if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_STATS))
         throw Error(ErrorCode::NotSupported, "ray_operations: the card is not a timed \"s\" design");
@@ -191,19 +244,25 @@ RayOperations Device::ray_operations(uint32_t index) const
     return r;
 }
 
-void Device::reset() { self().card->reset(); }
+void Device::reset()
+{
+    for (auto &c : self().cards)
+        c->reset();
+}
 
 void Device::set_batch_limit(size_t rays)
 {
     DeviceState &d = self();
     if (rays < 1 || rays > FPG_CMD_MAX_UNITS)
         throw Error(ErrorCode::InvalidArgument, "batch limit must be 1 .. 16,777,215 rays");
-    d.batch_limit = std::min<size_t>(rays, d.card->max_rays[1]);
+    for (auto &c : d.cards)
+        rays = std::min<size_t>(rays, c->max_rays[1]);
+    d.batch_limit = rays;
 }
 
 size_t Device::batch_limit() const { return self().batch_limit; }
 
-void Device::transfer(const Transfer &t) { self().card->transfer(t); }
+void Device::transfer(const Transfer &t) { single_card(self(), "transfer").transfer(t); }
 
 Scene Device::upload(const Mesh &mesh, const BuildOptions &opt)
 {
@@ -223,21 +282,36 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
         std::lock_guard<std::mutex> book(c.book_lock);
         c.sync_table();
         uint32_t slot = FPG_SCENE_SLOTS;
-        for (uint32_t i = 0; i < FPG_SCENE_SLOTS; ++i)
-            if (c.slots[i] == Card::Slot::Free) {
-                slot = i;
-                break;
-            }
-        if (slot == FPG_SCENE_SLOTS)
-            throw Error(ErrorCode::InvalidArgument,
-                        "all 16 scene slots of the card are in use: release a Scene first");
         uint32_t first = 0;
-        if (!c.ram.alloc(lines, &first))
-            throw Error(ErrorCode::SceneTooLarge,
-                        "the scene needs " + std::to_string(lines) + " RAM lines (" +
-                            std::to_string(lines * 16 / (1024 * 1024)) + " MiB); the card has " +
-                            std::to_string(c.ram.free_lines()) + " free of " +
-                            std::to_string(c.ram.total()));
+        if (c.backend->shares_card_resources()) {
+            // the driver hands out slot and lines across processes; this
+            // process' book still knows what its thesis API holds
+            c.backend->alloc_scene(lines, &slot, &first);
+            if (slot >= FPG_SCENE_SLOTS || c.slots[slot] != Card::Slot::Free ||
+                !c.ram.take(first, lines)) {
+                c.backend->free_scene(slot, first, lines);
+                throw Error(ErrorCode::InvalidArgument,
+                            "the card's driver gave slot " + std::to_string(slot) + " at line " +
+                                std::to_string(first) +
+                                ", which the thesis API of this process uses");
+            }
+            st->driver_allocated = true;
+        } else {
+            for (uint32_t i = 0; i < FPG_SCENE_SLOTS; ++i)
+                if (c.slots[i] == Card::Slot::Free) {
+                    slot = i;
+                    break;
+                }
+            if (slot == FPG_SCENE_SLOTS)
+                throw Error(ErrorCode::InvalidArgument,
+                            "all 16 scene slots of the card are in use: release a Scene first");
+            if (!c.ram.alloc(lines, &first))
+                throw Error(ErrorCode::SceneTooLarge,
+                            "the scene needs " + std::to_string(lines) + " RAM lines (" +
+                                std::to_string(lines * 16 / (1024 * 1024)) +
+                                " MiB); the card has " + std::to_string(c.ram.free_lines()) +
+                                " free of " + std::to_string(c.ram.total()));
+        }
         c.slots[slot] = Card::Slot::Scene;
         st->card = card;
         st->slot = slot;
@@ -277,6 +351,62 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
     return st;
 }
 
+std::shared_ptr<SceneState> upload_retrying(const std::shared_ptr<Card> &card,
+                                            const CompiledScene &cs)
+{
+    for (int attempt = 0;; ++attempt) {
+        try {
+            return upload_once(card, cs);
+        } catch (const Error &e) {
+            // a reset during the upload (by the driver, another user): once more
+            if (e.code() != ErrorCode::SceneLost || attempt > 0)
+                throw;
+        }
+    }
+}
+
+// Which card of a group an error came from, in its message.
+std::string card_label(const DeviceState &d, size_t k)
+{
+    return "card " + std::to_string(k) + " of " + std::to_string(d.cards.size()) + " (" +
+           d.cards[k]->name + ")";
+}
+
+// An Error's own words, without the "fpgray: " and the errno, bits and
+// code that its constructor adds around them (they are added again).
+std::string own_words(const Error &x)
+{
+    std::string w = x.what();
+    if (w.rfind("fpgray: ", 0) == 0)
+        w.erase(0, 8);
+    std::string tail;
+    if (x.sys_errno())
+        tail += std::string(": ") + std::strerror(x.sys_errno()) + " (errno " +
+                std::to_string(x.sys_errno()) + ")";
+    if (x.device_bits()) {
+        char bits[48];
+        std::snprintf(bits, sizeof(bits), " [card error bits 0x%x]", x.device_bits());
+        tail += bits;
+    }
+    tail += std::string(" (") + to_string(x.code()) + ")";
+    if (w.size() >= tail.size() && w.compare(w.size() - tail.size(), tail.size(), tail) == 0)
+        w.resize(w.size() - tail.size());
+    return w;
+}
+
+[[noreturn]] void rethrow_from_card(const DeviceState &d, size_t k, std::exception_ptr e,
+                                    const std::string &tail = "")
+{
+    try {
+        std::rethrow_exception(e);
+    } catch (const Error &x) {
+        throw Error(x.code(), card_label(d, k) + ": " + own_words(x) + tail, x.sys_errno(),
+                    x.device_bits());
+    } catch (const std::exception &x) {
+        throw Error(ErrorCode::System, card_label(d, k) + ": " + x.what() + tail);
+    }
+}
+
 }  // namespace
 
 Scene Device::upload(const CompiledScene &cs)
@@ -286,35 +416,63 @@ Scene Device::upload(const CompiledScene &cs)
         throw Error(ErrorCode::BadScene,
                     "the compiled scene is empty (make one with compile_scene())");
     Scene s;
-    for (int attempt = 0;; ++attempt) {
-        try {
-            s.state_ = upload_once(d.card, cs);
-            return s;
-        } catch (const Error &e) {
-            // a reset during the upload (by the driver, another user): once more
-            if (e.code() != ErrorCode::SceneLost || attempt > 0)
-                throw;
-        }
+    if (d.cards.size() == 1) {
+        s.state_ = upload_retrying(d.card, cs);
+        return s;
     }
+    // a group: the scene goes to every card, all at once; if one card
+    // refuses, the scene is released from the others again (by the parts'
+    // destructors) and the call throws that card's error
+    std::vector<std::shared_ptr<SceneState>> parts(d.cards.size());
+    std::vector<std::exception_ptr> failed(d.cards.size());
+    d.group->run_all([&](size_t k) {
+        try {
+            parts[k] = upload_retrying(d.cards[k], cs);
+        } catch (...) {
+            failed[k] = std::current_exception();
+        }
+    });
+    for (size_t k = 0; k < failed.size(); ++k)
+        if (failed[k])
+            rethrow_from_card(d, k, failed[k]);
+    auto st = std::make_shared<SceneState>();
+    st->stats = cs.stats();
+    st->triangles = cs.triangle_count();
+    st->parts = std::move(parts);
+    s.state_ = std::move(st);
+    return s;
 }
 
 namespace {
 
-void check_scene(const SceneState *st, const Card *card)
+void check_scene(const SceneState *st, const DeviceState &d)
 {
     if (!st)
         throw Error(ErrorCode::InvalidArgument, "the scene is empty (not uploaded)");
-    if (st->card.get() != card)
-        throw Error(ErrorCode::InvalidArgument, "the scene belongs to another card");
-    if (st->generation != card->generation.load())
-        throw_scene_lost("the scene was lost by a reset of the card");
+    if (d.cards.size() == 1) {
+        if (st->card != d.card)
+            throw Error(ErrorCode::InvalidArgument, "the scene belongs to another card");
+        if (st->generation != d.card->generation.load())
+            throw_scene_lost("the scene was lost by a reset of the card");
+        return;
+    }
+    if (st->parts.size() != d.cards.size())
+        throw Error(ErrorCode::InvalidArgument,
+                    "the scene was not uploaded through this device group");
+    for (size_t k = 0; k < d.cards.size(); ++k) {
+        if (st->parts[k]->card != d.cards[k])
+            throw Error(ErrorCode::InvalidArgument,
+                        "the scene was not uploaded through this device group");
+        if (st->parts[k]->generation != d.cards[k]->generation.load())
+            throw_scene_lost(card_label(d, k) + ": the scene was lost by a reset of the card");
+    }
 }
 
 // The checks every batch call makes before it touches the card.
-void check_batch(const SceneState *st, const Card *card, const void *rays, const void *out,
+void check_batch(const SceneState *st, const DeviceState &d, const void *rays, const void *out,
                  size_t n, const char *what)
 {
-    check_scene(st, card);
+    check_scene(st, d);
     if (n && (!rays || !out))
         throw Error(ErrorCode::InvalidArgument, std::string(what) + ": null ray or result buffer");
 }
@@ -454,13 +612,105 @@ void run_rays(Card &card, const SceneState &st, const Ray *rays, size_t n, bool 
     }
 }
 
+// A group splits a call: smaller calls go whole to one card (round robin,
+// no helper thread woken); larger ones are cut into chunks that the cards
+// take as they finish (a busy or slower card takes fewer), at least 8 per
+// card so that the load evens out, each chunk written in place so results
+// stay in order.
+constexpr size_t kGroupMinChunk = 1024;
+
+struct CardFailure {
+    size_t card, at, n;
+    std::exception_ptr error;
+};
+
+// Rays [0, n) on the Device's card or cards. When a card of a group fails,
+// the other cards go on with the rest, the rays of its failed chunk are
+// traced again on a card that did not fail, and the call then throws the
+// card's error (naming it): every result is written, nothing is lost, and
+// the caller learns that a card needs attention (a lost scene, a timeout).
+void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t n,
+                   bool occlusion, Hit *hits, uint8_t *occ, size_t limit)
+{
+    if (d.cards.size() == 1) {
+        run_rays(*d.card, st, rays, n, occlusion, hits, occ, limit);
+        return;
+    }
+    const size_t cards = d.cards.size();
+    auto run_part = [&](size_t k, size_t at, size_t m) {
+        run_rays(*d.cards[k], *st.parts[k], rays + at, m, occlusion, hits ? hits + at : nullptr,
+                 occ ? occ + at : nullptr, limit);
+    };
+    std::vector<CardFailure> failures;
+    if (n <= kGroupMinChunk) {
+        const size_t k = d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
+        try {
+            run_part(k, 0, n);
+            return;
+        } catch (...) {
+            failures.push_back({k, 0, n, std::current_exception()});
+        }
+    } else {
+        const size_t chunk =
+            std::max<size_t>(1, std::min(limit, std::max(kGroupMinChunk, n / (cards * 8))));
+        std::atomic<size_t> next{0};
+        std::mutex fail_lock;
+        d.group->run_all([&](size_t k) {
+            for (;;) {
+                const size_t at = next.fetch_add(chunk);
+                if (at >= n)
+                    return;
+                const size_t m = std::min(chunk, n - at);
+                try {
+                    run_part(k, at, m);
+                } catch (...) {
+                    std::lock_guard<std::mutex> l(fail_lock);
+                    failures.push_back({k, at, m, std::current_exception()});
+                    return;  // a failed card takes no more rays in this call
+                }
+            }
+        });
+    }
+    if (failures.empty())
+        return;
+    std::sort(failures.begin(), failures.end(),
+              [](const CardFailure &a, const CardFailure &b) { return a.at < b.at; });
+    std::vector<bool> failed(cards, false);
+    for (const CardFailure &f : failures)
+        failed[f.card] = true;
+    size_t lost = 0;
+    for (const CardFailure &f : failures) {
+        bool done = false;
+        for (size_t k = 0; k < cards && !done; ++k) {
+            if (failed[k])
+                continue;
+            try {
+                run_part(k, f.at, f.n);
+                done = true;
+            } catch (...) {
+                failed[k] = true;  // and on to the next healthy card
+            }
+        }
+        if (!done)
+            lost += f.n;
+    }
+    const CardFailure &first = failures[0];
+    const std::string range =
+        "rays " + std::to_string(first.at) + " .. " + std::to_string(first.at + first.n - 1);
+    rethrow_from_card(
+        d, first.card, first.error,
+        lost ? "; " + std::to_string(lost) + " rays are not answered (no card of the group could)"
+             : " (" + range + "); " + std::string(failures.size() > 1 ? "those cards' rays" : "its rays") +
+                   " were traced again on the other cards: every result is written");
+}
+
 }  // namespace
 
 void Device::intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "intersect");
-    run_rays(*d.card, *scene.state_, rays, n, false, hits, nullptr, d.batch_limit);
+    check_batch(scene.state_.get(), d, rays, hits, n, "intersect");
+    run_on_device(d, *scene.state_, rays, n, false, hits, nullptr, d.batch_limit);
 }
 
 std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &rays)
@@ -473,8 +723,8 @@ std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &r
 void Device::occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "occluded");
-    run_rays(*d.card, *scene.state_, rays, n, true, nullptr, out, d.batch_limit);
+    check_batch(scene.state_.get(), d, rays, out, n, "occluded");
+    run_on_device(d, *scene.state_, rays, n, true, nullptr, out, d.batch_limit);
 }
 
 std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray> &rays)
@@ -484,27 +734,30 @@ std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray>
     return out;
 }
 
+// The job holds the scene until it has run (the worker drops it then). It
+// runs on the Device's worker, which the DeviceState outlives.
 Job Device::submit_intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "submit_intersect");
-    // the job holds the scene until it has run (the worker drops it then)
-    auto card = d.card;
+    check_batch(scene.state_.get(), d, rays, hits, n, "submit_intersect");
+    DeviceState *dp = &d;
     auto st = scene.state_;
     const size_t limit = d.batch_limit;
-    return Job(d.enqueue(
-        [card, st, rays, hits, n, limit] { run_rays(*card, *st, rays, n, false, hits, nullptr, limit); }));
+    return Job(d.enqueue([dp, st, rays, hits, n, limit] {
+        run_on_device(*dp, *st, rays, n, false, hits, nullptr, limit);
+    }));
 }
 
 Job Device::submit_occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "submit_occluded");
-    auto card = d.card;
+    check_batch(scene.state_.get(), d, rays, out, n, "submit_occluded");
+    DeviceState *dp = &d;
     auto st = scene.state_;
     const size_t limit = d.batch_limit;
-    return Job(d.enqueue(
-        [card, st, rays, out, n, limit] { run_rays(*card, *st, rays, n, true, nullptr, out, limit); }));
+    return Job(d.enqueue([dp, st, rays, out, n, limit] {
+        run_on_device(*dp, *st, rays, n, true, nullptr, out, limit);
+    }));
 }
 
 }  // namespace fpgray

@@ -16,28 +16,37 @@
 #include <vector>
 
 #include "card.hpp"
+#include "card_group.hpp"
 #include "fpgray/fpgray.hpp"
 
 namespace fpgray {
 namespace detail {
 
 struct SceneState {
-    std::shared_ptr<Card> card;
+    std::shared_ptr<Card> card;  // null for a device group's scene (see parts)
     uint32_t slot = 0;
     uint32_t first_line = 0;
     size_t lines = 0;
     uint64_t generation = 0;  // the card's generation it was uploaded in
+    bool driver_allocated = false;  // slot and lines are fpgray.ko's, freed through it
     BuildStats stats;
     size_t triangles = 0;
     std::vector<fpg_vertex> vertices;  // for barycentrics, only if the card lacks KdINTB
+    // A device group's scene: the scene on each of the group's cards, in
+    // the group's order (each with its own slot, RAM and generation).
+    std::vector<std::shared_ptr<SceneState>> parts;
 
     ~SceneState();  // unloads the slot and gives its RAM back (if not lost)
 };
 
-// One Device: its card, its batch size and its job queue (one worker
-// thread, started on the first submit, jobs in submission order).
+// One Device: its card (or a group's cards), its batch size and its job
+// queue (one worker thread, started on the first submit, jobs in
+// submission order).
 struct DeviceState {
-    std::shared_ptr<Card> card;
+    std::shared_ptr<Card> card;  // the only card, or a group's first
+    std::vector<std::shared_ptr<Card>> cards;  // every card (one unless a group)
+    std::unique_ptr<GroupRunner> group;        // a group's threads, one per card
+    std::atomic<size_t> next_small{0};         // round robin of a group's small calls
     std::string name;
     std::string note;
     std::atomic<size_t> batch_limit{0};

@@ -32,6 +32,15 @@ bool LineAllocator::alloc(uint64_t n, uint32_t *first)
 
 void LineAllocator::release(uint64_t at, uint64_t n) { insert(free_, at, n); }
 
+bool LineAllocator::take(uint64_t at, uint64_t n)
+{
+    uint64_t end = 0;
+    if (!n || !covered_at(free_, at, &end) || end < at + n)
+        return false;  // free ranges are merged: one must cover it all
+    remove(free_, at, n);
+    return true;
+}
+
 bool LineAllocator::covered_at(const Ranges &r, uint64_t p, uint64_t *end)
 {
     auto it = r.upper_bound(p);

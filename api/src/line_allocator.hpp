@@ -17,6 +17,10 @@ public:
     // First fit: n lines for a scene; false if no free range is long enough.
     bool alloc(uint64_t n, uint32_t *first);
     void release(uint64_t at, uint64_t n);
+    // Lines [at, at + n) that someone else handed out (the driver, for a
+    // scene): true and taken if every one is free here, false if the
+    // thesis API holds one (nothing taken then).
+    bool take(uint64_t at, uint64_t n);
     // Lines [at, at + n) for the thesis API, which picks its own addresses:
     // true if every one is free or the thesis' already (lines past the end
     // are left to the card to refuse); false if a scene holds one.

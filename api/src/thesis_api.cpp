@@ -60,6 +60,12 @@ FPGRay::FPGRay(const char *device)
     }
     try {
         dev_ = std::make_unique<fpgray::Device>(device ? device : "");
+        if (dev_->card_count() != 1) {
+            // the thesis' calls address one card's RAM, slots and registers
+            error_ = "the thesis API drives one card, not the device group '" +
+                     dev_->info().name + "'";
+            dev_.reset();
+        }
     } catch (const std::exception &e) {
         error_ = e.what();
     }

@@ -67,4 +67,29 @@ struct fpgray_info {
 #define FPGRAY_IOC_RESET	_IO(FPGRAY_IOC_MAGIC, 0x04)
 #define FPGRAY_IOC_READ_REG	_IOWR(FPGRAY_IOC_MAGIC, 0x05, struct fpgray_reg)
 
+/*
+ * Card resources (added to ABI 1; an older driver answers -ENOTTY). A
+ * scene slot and a range of card RAM lines belong to the open file that
+ * allocated them, until it frees them or is closed (its last close, after
+ * dup() or fork() too): two users of one card never get the same slot or
+ * overlapping lines. An allocation outlives a reset of the card; the RAM
+ * content does not (FPG_REG_RESETS tells its owner).
+ *
+ * ALLOC: lines in (1 .. RAM lines - 1); first_line and slot out.
+ *   -EBUSY: all FPG_SCENE_SLOTS slots are allocated; -ENOSPC: no free
+ *   range of that many lines. Line 0 (the null pointer) is never given.
+ * FREE: slot, first_line and lines exactly as ALLOC returned them, by the
+ *   file that allocated them; -EINVAL otherwise.
+ */
+struct fpgray_alloc {
+	__u64 lines;          /* RAM lines */
+	__u64 first_line;     /* first of them */
+	__u32 slot;           /* scene slot 0 .. 15 */
+	__u32 flags;          /* must be 0 */
+	__u64 rsvd[2];        /* must be 0 */
+};
+
+#define FPGRAY_IOC_ALLOC	_IOWR(FPGRAY_IOC_MAGIC, 0x06, struct fpgray_alloc)
+#define FPGRAY_IOC_FREE		_IOW(FPGRAY_IOC_MAGIC, 0x07, struct fpgray_alloc)
+
 #endif /* _UAPI_FPGRAY_IOCTL_H */

@@ -8,6 +8,7 @@ add_executable(test_api
   test_api_robustness.cpp
   test_timing_api.cpp
   test_no_silent_wrong_answers.cpp
+  test_device_group.cpp
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
@@ -18,3 +19,10 @@ add_test(NAME install_consumers
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../install/check_install.sh
           ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../install)
 set_tests_properties(install_consumers PROPERTIES LABELS api)
+
+# make bench-multi (not a test): a device group against one card, issue 12
+# target 5 (mk/multi.mk)
+add_executable(fpgray-multi-bench ../bench/multi_bench.cpp ../support/embree_oracle.cpp)
+target_link_libraries(fpgray-multi-bench PRIVATE fpgray fpgray_test_support embree)
+set_target_properties(fpgray-multi-bench PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/bench)

@@ -186,6 +186,16 @@ public:
     // else "emu" (said once on stderr and in info().note). Throws
     // Error(NoDevice) with the reason. A moved-from Device throws
     // Error(InvalidArgument) from every call.
+    //
+    // Several cards as one Device (a device group): "all" (every
+    // /dev/fpgrayN) or the members joined by '+', e.g.
+    // "/dev/fpgray0+/dev/fpgray1" or "emu:card=0+emu:card=1" (card=N makes
+    // distinct in-process cards). A group uploads every scene to each card
+    // and splits every batch across them, results in order. When one card
+    // fails, the others trace its rays and the call throws that card's
+    // error (naming the card) with every result written. Calls that address
+    // one card (read_register, stats, ray_operations, transfer) throw
+    // NotSupported on a group; the thesis API takes one card.
     explicit Device(const std::string &name = "");
     ~Device();
     Device(Device &&) noexcept;
@@ -195,7 +205,10 @@ public:
 
     static std::string default_name();
 
+    // A group's info: the functions every card has, the smallest RAM and
+    // output buffer, the resets of all cards.
     DeviceInfo info() const;
+    size_t card_count() const;  // 1, or the cards of a device group
     uint32_t read_register(uint32_t word) const;
     // The card's clock and its statistics (a timed card: "emu:design=2Is").
     CardStats stats() const;
