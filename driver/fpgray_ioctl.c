@@ -7,6 +7,7 @@
 #include <linux/uaccess.h>
 
 #include "fpgray_drv.h"
+#include "fpgray_alloc.h"
 #include "fpgray/schedule.h"
 
 /*
@@ -255,6 +256,10 @@ long fpgray_ioctl(struct file *f, unsigned int cmd, unsigned long arg)
 		break;
 	case FPGRAY_IOC_RESET:
 		ret = ioctl_reset(c, f);
+		break;
+	case FPGRAY_IOC_ALLOC:
+	case FPGRAY_IOC_FREE:
+		ret = fpgray_alloc_ioctl(c, f, cmd, uarg);
 		break;
 	default:
 		ret = -ENOTTY;

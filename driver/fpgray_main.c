@@ -12,6 +12,7 @@
 #include <linux/slab.h>
 
 #include "fpgray_drv.h"
+#include "fpgray_alloc.h"
 
 unsigned int fpgray_timeout_ms = 10000;
 module_param_named(timeout_ms, fpgray_timeout_ms, uint, 0644);
@@ -62,6 +63,11 @@ static int fpgray_open(struct inode *inode, struct file *f)
 		kfree(fp);
 		return -ENODEV;
 	}
+	if (fpgray_alloc_open(c)) {
+		kref_put(&c->ref, fpgray_card_release);
+		kfree(fp);
+		return -ENOMEM;
+	}
 	fp->card = c;
 	spin_lock_init(&fp->cfg_lock);
 	f->private_data = fp;
@@ -72,6 +78,7 @@ static int fpgray_release(struct inode *inode, struct file *f)
 {
 	struct fpgray_file *fp = f->private_data;
 
+	fpgray_alloc_release(fp->card, f);
 	kref_put(&fp->card->ref, fpgray_card_release);
 	kfree(fp);
 	return 0;

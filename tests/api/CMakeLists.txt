@@ -9,6 +9,7 @@ add_executable(test_api
   test_timing_api.cpp
   test_no_silent_wrong_answers.cpp
   test_device_group.cpp
+  test_card_resources.cpp
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)

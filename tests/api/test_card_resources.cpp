@@ -1,0 +1,150 @@
+// SPDX-License-Identifier: MIT
+// Issue 14 item 4 on the kernel backend: scene slots and card RAM belong to
+// the card, and fpgray.ko hands them out across processes
+// (FPGRAY_IOC_ALLOC/FREE), taking back whatever a file holds when it is
+// closed. The oracle is the geometry: two processes upload quads at
+// different heights at the same time, and each must see its own height.
+// Runs where $FPGRAY_TEST_DEVICE is a driver's card (the guest).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/ioctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <vector>
+
+#include "api_helpers.hpp"
+#include "fpgray/ioctl.h"
+
+using namespace fpgtest;
+
+namespace {
+
+bool on_driver() { return test_device_name().rfind("/dev/", 0) == 0; }
+
+// A raw ioctl's errno (0 if it worked).
+int ioctl_errno(int fd, unsigned long cmd, fpgray_alloc *a)
+{
+    return ::ioctl(fd, cmd, a) == 0 ? 0 : errno;
+}
+
+TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
+{
+    if (!on_driver())
+        GTEST_SKIP() << "needs fpgray.ko (FPGRAY_TEST_DEVICE=/dev/fpgrayN)";
+    const int a = ::open(test_device_name().c_str(), O_RDWR);
+    const int b = ::open(test_device_name().c_str(), O_RDWR);
+    ASSERT_GE(a, 0);
+    ASSERT_GE(b, 0);
+    fpgray_info in{};
+    ASSERT_EQ(::ioctl(a, FPGRAY_IOC_INFO, &in), 0);
+    // arguments: lines, flags and reserved words are checked
+    fpgray_alloc bad{};
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &bad), EINVAL);  // no lines
+    bad.lines = 1;
+    bad.flags = 1;
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &bad), EINVAL);
+    bad.flags = 0;
+    bad.rsvd[1] = 1;
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &bad), EINVAL);
+    fpgray_alloc huge{};
+    huge.lines = in.ram_lines;  // line 0 is never handed out
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &huge), ENOSPC);
+    // the two files share 16 slots; no two ranges overlap
+    std::vector<fpgray_alloc> got;
+    for (int i = 0; i < 16; ++i) {
+        fpgray_alloc x{};
+        x.lines = 1000 + uint64_t(i);
+        ASSERT_EQ(ioctl_errno(i % 2 ? b : a, FPGRAY_IOC_ALLOC, &x), 0) << i;
+        EXPECT_GE(x.first_line, 1u);
+        EXPECT_LE(x.first_line + x.lines, in.ram_lines);
+        for (const fpgray_alloc &y : got) {
+            EXPECT_NE(x.slot, y.slot);
+            EXPECT_TRUE(x.first_line + x.lines <= y.first_line ||
+                        y.first_line + y.lines <= x.first_line);
+        }
+        got.push_back(x);
+    }
+    fpgray_alloc one_more{};
+    one_more.lines = 1;
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &one_more), EBUSY);
+    // only the owner frees, and only what it got
+    EXPECT_EQ(ioctl_errno(b, FPGRAY_IOC_FREE, &got[0]), EINVAL);
+    fpgray_alloc wrong = got[0];
+    wrong.lines += 1;
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &wrong), EINVAL);
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &got[0]), 0);
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &got[0]), EINVAL);  // not twice
+    // closing b gives back its 8: a gets 9 more (the one freed and b's)
+    ::close(b);
+    for (int i = 0; i < 9; ++i) {
+        fpgray_alloc x{};
+        x.lines = 10;
+        EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &x), 0) << i;
+    }
+    EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &one_more), EBUSY);
+    ::close(a);
+    // and a new file finds every slot free again
+    const int c = ::open(test_device_name().c_str(), O_RDWR);
+    fpgray_alloc x{};
+    x.lines = 5;
+    EXPECT_EQ(ioctl_errno(c, FPGRAY_IOC_ALLOC, &x), 0);
+    EXPECT_EQ(x.first_line, 1u);
+    ::close(c);
+}
+
+// Two processes upload at once: each must trace its own scene. Before the
+// driver handed out slots both took slot 0 at line 1 and the later upload
+// answered for both.
+TEST(CardResources, TwoProcessesUploadingAtOnceEachTraceTheirOwnScene)
+{
+    if (!on_driver())
+        GTEST_SKIP() << "needs fpgray.ko (FPGRAY_TEST_DEVICE=/dev/fpgrayN)";
+    int up[2], go[2], result[2];
+    ASSERT_EQ(::pipe(up), 0);
+    ASSERT_EQ(::pipe(go), 0);
+    ASSERT_EQ(::pipe(result), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        char ok = 0;
+        try {
+            fpgray::Device dev(test_device_name());
+            fpgray::Scene s = dev.upload(quad_at(2));
+            char c = 1;
+            (void)!::write(up[1], &c, 1);   // uploaded
+            (void)!::read(go[0], &c, 1);    // the parent uploaded too
+            auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
+            ok = h[0].hit() && h[0].t == 2.f ? 1 : 2;
+        } catch (...) {
+            ok = 3;
+        }
+        (void)!::write(result[1], &ok, 1);
+        ::_exit(0);
+    }
+    char c = 0;
+    ASSERT_EQ(::read(up[0], &c, 1), 1);
+    fpgray::Device dev(test_device_name());
+    fpgray::Scene s = dev.upload(quad_at(3));
+    ASSERT_EQ(::write(go[1], &c, 1), 1);
+    char child_ok = 0;
+    ASSERT_EQ(::read(result[0], &child_ok, 1), 1);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    EXPECT_EQ(child_ok, 1) << "the child saw another scene (2) or failed (3)";
+    auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
+    ASSERT_TRUE(h[0].hit());
+    EXPECT_EQ(h[0].t, 3.f);
+    // the child's exit gave its slot back: 15 more uploads fit beside ours
+    std::vector<fpgray::Scene> more;
+    for (int i = 0; i < 15; ++i)
+        more.push_back(dev.upload(quad_at(float(4 + i))));
+    for (int i = 0; i < 15; ++i)
+        EXPECT_EQ(dev.intersect(more[i], {ray_z(0.1f, 0.1f)})[0].t, float(4 + i)) << i;
+    for (int fd : {up[0], up[1], go[0], go[1], result[0], result[1]})
+        ::close(fd);
+}
+
+}  // namespace
