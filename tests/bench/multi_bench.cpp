@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: MIT
-// fpgray-multi-bench ONE GROUP [BENCH_DIR [WHERE]]: issue 12 target 5, a
+// fpgray-multi-bench ONE GROUP [BENCH_DIR|- [WHERE]]: issue 12 target 5, a
 // Device over several cards against one of its cards, on the same bounce
 // rays of bunny and sponza, measured in turns in one run (the best of
 // several rounds each, so that a burst of load from other jobs hits both
 // alike). Checks that the group's every hit equals the one card's bit for
 // bit (exit 1 otherwise). Writes make bench rows to BENCH_DIR/rows/multi-
-// WHERE.csv; without BENCH_DIR (in the guest) prints each row as a line
-// "BENCH-ROW <csv>" for the host to collect.
+// WHERE.csv; with "-" or without BENCH_DIR (in the guest) prints each row
+// as a line "BENCH-ROW <csv>" for the host to collect. WHERE names the
+// case ("in-process", "guest").
 #include <time.h>
 
 #include <chrono>
@@ -70,7 +71,7 @@ int main(int argc, char **argv)
         return 2;
     }
     const std::string one_name = argv[1], group_name = argv[2];
-    const char *bench_dir = argc > 3 ? argv[3] : nullptr;
+    const char *bench_dir = argc > 3 && std::strcmp(argv[3], "-") ? argv[3] : nullptr;
     const std::string where = argc > 4 ? argv[4] : "in-process";
     const int res = std::getenv("FPGRAY_BENCH_RES") ? std::atoi(std::getenv("FPGRAY_BENCH_RES"))
                                                     : 256;
@@ -119,12 +120,15 @@ int main(int argc, char **argv)
                                       " bounce " + where + " " +
                                       std::to_string(group.card_count()) + " cards";
             const std::string base = "one card (" + one_name + ")";
-            const fpgbench::BenchRow list[] = {
-                {"multi-card", scene, "Mrays/s", mg, "Mrays/s", base, m1},
-                {"multi-card", scene, "Mrays per CPU-second", cg, "Mrays/s", base, c1},
-                {"multi-card", scene, "cores busy (CPU s / wall s)", tg.cpu / tg.wall, "cores",
-                 base, t1.cpu / t1.wall},
-            };
+            // CPU time says something only where the cards run in this
+            // process (in the guest they run in QEMU's threads on the host)
+            std::vector<fpgbench::BenchRow> list = {
+                {"multi-card", scene, "Mrays/s", mg, "Mrays/s", base, m1}};
+            if (one_name.rfind("emu", 0) == 0) {
+                list.push_back({"multi-card", scene, "Mrays per CPU-second", cg, "Mrays/s", base, c1});
+                list.push_back({"multi-card", scene, "cores busy (CPU s / wall s)", tg.cpu / tg.wall,
+                                "cores", base, t1.cpu / t1.wall});
+            }
             for (const fpgbench::BenchRow &row : list) {
                 if (rows)
                     rows->add(row);
