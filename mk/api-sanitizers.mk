@@ -2,8 +2,8 @@
 # 14): AddressSanitizer + UBSan in $(ASAN), the card model's sanitizer build
 # of test-asan, over the whole library suite; ThreadSanitizer in $(TSAN)
 # over the suites where threads meet (shared cards, jobs, resets, threads on
-# one Device, the thesis API): the Embree comparisons add no concurrency and
-# take ten times as long under TSan. The install check is left out: it
+# one Device, the thesis API, device groups): the Embree comparisons add no
+# concurrency and take ten times as long under TSan. The install check is left out: it
 # builds outside programs without the sanitizer runtimes.
 # Cold: the library and test_api built again, about 5 minutes per build on
 # 2 idle cores; warm: the runs alone, a few minutes each.
@@ -12,7 +12,7 @@ TSAN := $(BUILD)/tsan
 # poison every page of the default 256 MiB card RAM at creation
 API_SAN_CTEST = FPGRAY_TEST_DEVICE=emu:ram_mib=64 \
   ctest -L api -E install_consumers --output-on-failure -j $(JOBS)
-API_TSAN_SUITES = 'Robustness|NoSilentWrongAnswers|ThesisApi'
+API_TSAN_SUITES = 'Robustness|NoSilentWrongAnswers|ThesisApi|DeviceGroup'
 
 .PHONY: test-api-asan test-api-tsan
 

@@ -271,11 +271,21 @@ TEST(DeviceGroup, AnUploadOneCardRefusesTakesNothingFromTheOthers)
 {
     if (!in_process())
         GTEST_SKIP() << "needs two in-process cards of different sizes";
-    // card 1 has 1 MiB of RAM: the bunny does not fit there
-    const std::string big = "emu:card=130,threads=1,ram_mib=64";
+    // card 1 has 1 MiB of RAM (65,536 lines): a grid of 28,800 triangles
+    // (86,400 vertex lines) does not fit there, it does on card 0
+    const std::string big = "emu:card=130,threads=1,ram_mib=16";
     fpgray::Device group(big + "+emu:card=131,threads=1,ram_mib=1");
-    const MeshCase &c = mesh_case("stanford-bunny.obj");
-    Error e = thrown([&] { group.upload(c.mesh); });
+    fpgray::Mesh grid;
+    const int n = 120;
+    for (int y = 0; y <= n; ++y)
+        for (int x = 0; x <= n; ++x)
+            grid.positions.insert(grid.positions.end(), {float(x), float(y), 1.f});
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const uint32_t a = uint32_t(y * (n + 1) + x), b = a + 1, c = a + n + 1, d = c + 1;
+            grid.indices.insert(grid.indices.end(), {a, b, d, a, d, c});
+        }
+    Error e = thrown([&] { group.upload(grid); });
     EXPECT_EQ(e.code(), ErrorCode::SceneTooLarge) << e.what();
     EXPECT_NE(std::string(e.what()).find("card 1 of 2"), std::string::npos) << e.what();
     // card 0 gave its slot and RAM back: all 16 slots are free there
