@@ -101,22 +101,24 @@ void fpgray_alloc_release(struct fpgray_card *c, struct file *f)
 }
 
 /*
- * First fit: the lowest free range of n lines from line 1 on. Returns the
- * range to insert the new one before (the list head: at the end), with
- * *first set; NULL if no range is long enough.
+ * First fit: the lowest free range of n lines from line `from` (at least
+ * 1) on. Returns the range to insert the new one before (the list head: at
+ * the end), with *first set; NULL if no range is long enough.
  */
 static struct list_head *first_fit(struct fpgray_alloc_table *t, u64 n,
-				   u64 *first)
+				   u64 from, u64 *first)
 {
 	struct fpgray_range *r;
-	u64 at = 1;
+	u64 at = max_t(u64, from, 1);
 
 	list_for_each_entry(r, &t->ranges, node) {
-		if (r->first - at >= n) {
+		if (r->first + r->lines <= at)
+			continue;
+		if (r->first > at && r->first - at >= n) {
 			*first = at;
 			return &r->node;
 		}
-		at = r->first + r->lines;
+		at = max(at, r->first + r->lines);
 	}
 	if (at <= t->ram_lines && t->ram_lines - at >= n) {
 		*first = at;
@@ -128,16 +130,18 @@ static struct list_head *first_fit(struct fpgray_alloc_table *t, u64 n,
 static long alloc_scene(struct fpgray_alloc_table *t, struct file *f,
 			struct fpgray_alloc *a)
 {
+	bool from = a->flags & FPGRAY_ALLOC_FROM;
 	struct fpgray_range *r;
 	struct list_head *before;
 	u32 slot;
 
-	for (slot = 0; slot < FPG_SCENE_SLOTS; slot++)
+	for (slot = from ? a->slot : 0; slot < FPG_SCENE_SLOTS; slot++)
 		if (!t->slot_owner[slot])
 			break;
-	if (slot == FPG_SCENE_SLOTS)
+	if (slot >= FPG_SCENE_SLOTS)
 		return -EBUSY;
-	before = first_fit(t, a->lines, &a->first_line);
+	before = first_fit(t, a->lines, from ? a->first_line : 1,
+			   &a->first_line);
 	if (!before)
 		return -ENOSPC;
 	r = kzalloc(sizeof(*r), GFP_KERNEL);
@@ -176,7 +180,9 @@ long fpgray_alloc_ioctl(struct fpgray_card *c, struct file *f,
 
 	if (copy_from_user(&a, arg, sizeof(a)))
 		return -EFAULT;
-	if (a.flags || a.rsvd[0] || a.rsvd[1] || !a.lines)
+	if ((a.flags & ~FPGRAY_ALLOC_FROM) || a.rsvd[0] || a.rsvd[1] || !a.lines)
+		return -EINVAL;
+	if (cmd == FPGRAY_IOC_FREE && a.flags)
 		return -EINVAL;
 	mutex_lock(&fpgray_alloc_lock);
 	t = find_table(c);

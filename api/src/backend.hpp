@@ -36,9 +36,12 @@ public:
     // in-process card, an older driver) the library's own table is the
     // card's: shares_card_resources() is false and alloc_scene is not called.
     virtual bool shares_card_resources() const { return false; }
-    // Throws InvalidArgument when every slot is taken, SceneTooLarge when
-    // no free range of `lines` lines is left.
-    virtual void alloc_scene(uint64_t /*lines*/, uint32_t * /*slot*/, uint32_t * /*first*/)
+    // A slot from slot_from up and `lines` lines from line_from up (what
+    // this process' thesis API addresses itself lies below). Throws
+    // InvalidArgument when every slot is taken, SceneTooLarge when no free
+    // range of `lines` lines is left.
+    virtual void alloc_scene(uint64_t /*lines*/, uint32_t /*slot_from*/, uint64_t /*line_from*/,
+                             uint32_t * /*slot*/, uint32_t * /*first*/)
     {
         throw Error(ErrorCode::NotSupported, "this card's resources are the library's own");
     }

@@ -50,10 +50,14 @@ public:
 
     bool shares_card_resources() const override { return shares_; }
 
-    void alloc_scene(uint64_t lines, uint32_t *slot, uint32_t *first) override
+    void alloc_scene(uint64_t lines, uint32_t slot_from, uint64_t line_from, uint32_t *slot,
+                     uint32_t *first) override
     {
         fpgray_alloc a{};
         a.lines = lines;
+        a.flags = FPGRAY_ALLOC_FROM;
+        a.slot = slot_from;
+        a.first_line = line_from;
         if (::ioctl(fd_, FPGRAY_IOC_ALLOC, &a) < 0) {
             const int e = errno;
             if (e == EBUSY)

@@ -286,7 +286,10 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
         if (c.backend->shares_card_resources()) {
             // the driver hands out slot and lines across processes; this
             // process' book still knows what its thesis API holds
-            c.backend->alloc_scene(lines, &slot, &first);
+            // above what the thesis API of this process addresses itself
+            // (slot 0, the lines it loaded), which the driver does not know
+            c.backend->alloc_scene(lines, c.slots[0] == Card::Slot::Thesis ? 1 : 0,
+                                   c.ram.thesis_end(), &slot, &first);
             if (slot >= FPG_SCENE_SLOTS || c.slots[slot] != Card::Slot::Free ||
                 !c.ram.take(first, lines)) {
                 c.backend->free_scene(slot, first, lines);

@@ -26,6 +26,11 @@ public:
     // are left to the card to refuse); false if a scene holds one.
     bool claim(uint64_t at, uint64_t n);
     uint64_t free_lines() const;
+    // One past the last line the thesis API holds (0: none).
+    uint64_t thesis_end() const
+    {
+        return thesis_.empty() ? 0 : thesis_.rbegin()->first + thesis_.rbegin()->second;
+    }
     uint64_t total() const { return total_; }
 
 private:

@@ -75,9 +75,12 @@ struct fpgray_info {
  * overlapping lines. An allocation outlives a reset of the card; the RAM
  * content does not (FPG_REG_RESETS tells its owner).
  *
- * ALLOC: lines in (1 .. RAM lines - 1); first_line and slot out.
- *   -EBUSY: all FPG_SCENE_SLOTS slots are allocated; -ENOSPC: no free
- *   range of that many lines. Line 0 (the null pointer) is never given.
+ * ALLOC: lines in (1 .. RAM lines - 1); first_line and slot out: the
+ *   lowest free slot and the first free range of that many lines. With
+ *   FPGRAY_ALLOC_FROM, slot and first_line are also inputs: the lowest
+ *   slot and line to consider (for lines a caller addresses itself, as
+ *   the thesis API does). -EBUSY: no free slot; -ENOSPC: no free range
+ *   of that many lines. Line 0 (the null pointer) is never given.
  * FREE: slot, first_line and lines exactly as ALLOC returned them, by the
  *   file that allocated them; -EINVAL otherwise.
  */
@@ -85,9 +88,11 @@ struct fpgray_alloc {
 	__u64 lines;          /* RAM lines */
 	__u64 first_line;     /* first of them */
 	__u32 slot;           /* scene slot 0 .. 15 */
-	__u32 flags;          /* must be 0 */
+	__u32 flags;          /* FPGRAY_ALLOC_*; other bits must be 0 */
 	__u64 rsvd[2];        /* must be 0 */
 };
+
+#define FPGRAY_ALLOC_FROM	0x1u	/* ALLOC: slot and first_line are lower bounds */
 
 #define FPGRAY_IOC_ALLOC	_IOWR(FPGRAY_IOC_MAGIC, 0x06, struct fpgray_alloc)
 #define FPGRAY_IOC_FREE		_IOW(FPGRAY_IOC_MAGIC, 0x07, struct fpgray_alloc)

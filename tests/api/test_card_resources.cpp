@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "api_helpers.hpp"
+#include "fpgray/FPGRay.h"
 #include "fpgray/ioctl.h"
 
 using namespace fpgtest;
@@ -23,6 +24,20 @@ using namespace fpgtest;
 namespace {
 
 bool on_driver() { return test_device_name().rfind("/dev/", 0) == 0; }
+
+// An open file of the card, closed however the test ends (an assertion
+// that returns early must not leave allocations to the next test).
+struct Fd {
+    int fd;
+    explicit Fd(int f) : fd(f) {}
+    ~Fd() { close(); }
+    void close()
+    {
+        if (fd >= 0)
+            ::close(fd);
+        fd = -1;
+    }
+};
 
 // A raw ioctl's errno (0 if it worked).
 int ioctl_errno(int fd, unsigned long cmd, fpgray_alloc *a)
@@ -34,8 +49,9 @@ TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
 {
     if (!on_driver())
         GTEST_SKIP() << "needs fpgray.ko (FPGRAY_TEST_DEVICE=/dev/fpgrayN)";
-    const int a = ::open(test_device_name().c_str(), O_RDWR);
-    const int b = ::open(test_device_name().c_str(), O_RDWR);
+    Fd fa(::open(test_device_name().c_str(), O_RDWR));
+    Fd fb(::open(test_device_name().c_str(), O_RDWR));
+    const int a = fa.fd, b = fb.fd;
     ASSERT_GE(a, 0);
     ASSERT_GE(b, 0);
     fpgray_info in{};
@@ -44,7 +60,7 @@ TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
     fpgray_alloc bad{};
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &bad), EINVAL);  // no lines
     bad.lines = 1;
-    bad.flags = 1;
+    bad.flags = 0x80000000u;  // not a flag
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &bad), EINVAL);
     bad.flags = 0;
     bad.rsvd[1] = 1;
@@ -70,6 +86,25 @@ TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
     fpgray_alloc one_more{};
     one_more.lines = 1;
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &one_more), EBUSY);
+    // FPGRAY_ALLOC_FROM: lower bounds for slot and line (after b frees its
+    // 4th and 6th)
+    ASSERT_EQ(ioctl_errno(b, FPGRAY_IOC_FREE, &got[3]), 0);
+    ASSERT_EQ(ioctl_errno(b, FPGRAY_IOC_FREE, &got[5]), 0);
+    fpgray_alloc from{};
+    from.lines = 7;
+    from.flags = FPGRAY_ALLOC_FROM;
+    from.slot = got[3].slot + 1;  // got[3]'s slot is free but below the bound
+    from.first_line = 100000;  // far above every range so far
+    ASSERT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &from), 0);
+    EXPECT_EQ(from.slot, got[5].slot);
+    EXPECT_EQ(from.first_line, 100000u);
+    fpgray_alloc low{};
+    low.lines = 1;
+    ASSERT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &low), 0);  // without: the lowest
+    EXPECT_EQ(low.slot, got[3].slot);
+    EXPECT_EQ(low.first_line, got[3].first_line);
+    got[3] = low;
+    got[5] = from;
     // only the owner frees, and only what it got
     EXPECT_EQ(ioctl_errno(b, FPGRAY_IOC_FREE, &got[0]), EINVAL);
     fpgray_alloc wrong = got[0];
@@ -77,22 +112,23 @@ TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &wrong), EINVAL);
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &got[0]), 0);
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_FREE, &got[0]), EINVAL);  // not twice
-    // closing b gives back its 8: a gets 9 more (the one freed and b's)
-    ::close(b);
-    for (int i = 0; i < 9; ++i) {
+    // closing b gives back its 6 (of 8, slots 3 and 5 went to a): a gets
+    // 7 more (the one freed and b's)
+    fb.close();
+    for (int i = 0; i < 7; ++i) {
         fpgray_alloc x{};
         x.lines = 10;
         EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &x), 0) << i;
     }
     EXPECT_EQ(ioctl_errno(a, FPGRAY_IOC_ALLOC, &one_more), EBUSY);
-    ::close(a);
+    fa.close();
     // and a new file finds every slot free again
-    const int c = ::open(test_device_name().c_str(), O_RDWR);
+    Fd c(::open(test_device_name().c_str(), O_RDWR));
     fpgray_alloc x{};
     x.lines = 5;
-    EXPECT_EQ(ioctl_errno(c, FPGRAY_IOC_ALLOC, &x), 0);
+    EXPECT_EQ(ioctl_errno(c.fd, FPGRAY_IOC_ALLOC, &x), 0);
     EXPECT_EQ(x.first_line, 1u);
-    ::close(c);
+    EXPECT_EQ(x.slot, 0u);
 }
 
 // Two processes upload at once: each must trace its own scene. Before the
@@ -109,18 +145,21 @@ TEST(CardResources, TwoProcessesUploadingAtOnceEachTraceTheirOwnScene)
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-        char ok = 0;
+        // every path writes "up" and a result, so the parent never hangs
+        char ok = 0, c = 1;
+        bool said_up = false;
         try {
             fpgray::Device dev(test_device_name());
             fpgray::Scene s = dev.upload(quad_at(2));
-            char c = 1;
-            (void)!::write(up[1], &c, 1);   // uploaded
-            (void)!::read(go[0], &c, 1);    // the parent uploaded too
+            said_up = ::write(up[1], &c, 1) == 1;  // uploaded
+            (void)!::read(go[0], &c, 1);           // the parent uploaded too
             auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
             ok = h[0].hit() && h[0].t == 2.f ? 1 : 2;
         } catch (...) {
             ok = 3;
         }
+        if (!said_up)
+            (void)!::write(up[1], &c, 1);
         (void)!::write(result[1], &ok, 1);
         ::_exit(0);
     }
@@ -145,6 +184,28 @@ TEST(CardResources, TwoProcessesUploadingAtOnceEachTraceTheirOwnScene)
         EXPECT_EQ(dev.intersect(more[i], {ray_z(0.1f, 0.1f)})[0].t, float(4 + i)) << i;
     for (int fd : {up[0], up[1], go[0], go[1], result[0], result[1]})
         ::close(fd);
+}
+
+// The thesis API addresses slot 0 and the lines it loads itself; a Device
+// of the same process uploads around them (on the driver too, which does
+// not know the thesis' lines: the library asks it for a slot and lines
+// above them).
+TEST(CardResources, ADeviceUploadsAroundWhatTheThesisApiLoaded)
+{
+    fpgray::Device dev(test_device_name());
+    dev.reset();  // no thesis lines left from another test
+    FPGRay hw(test_device_name().c_str());
+    ASSERT_TRUE(hw.connected()) << hw.lastError();
+    std::vector<int> src(4 * 9, 0);
+    src[0] = 0;  // lines 1 .. 8
+    ASSERT_EQ(hw.loadScene(src.data(), 8), 0) << hw.lastError();
+    const bool thesis_slot = hw.kdIntersectChgScn(-1, -1, -1, 1, 1, 1, 2, 0, 1, 0, 3, 3) == 0;
+    fpgray::Scene s = dev.upload(quad_at(5));
+    EXPECT_GT(s.first_line(), 8u);
+    if (thesis_slot) {
+        EXPECT_NE(s.slot(), 0u);
+    }
+    EXPECT_EQ(dev.intersect(s, {ray_z(0.1f, 0.2f)})[0].t, 5.f);
 }
 
 }  // namespace
