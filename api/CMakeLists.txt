@@ -15,6 +15,8 @@ set(FPGRAY_API_SOURCES
   src/card_group.cpp
   src/job.cpp
   src/device.cpp
+  src/ray_batches.cpp
+  src/device_group.cpp
   src/thesis_api.cpp)
 
 # the version's one place is project(VERSION) in the top CMakeLists.txt

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // fpgray::Device and fpgray::Scene: scenes in the card's slots and RAM,
-// batched intersection over the card's transfer, asynchronous jobs.
+// the Device's calls and asynchronous jobs (the rays themselves:
+// ray_batches.cpp on one card, device_group.cpp across a group's cards).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "device_ops.hpp"
 #include "device_state.hpp"
 
 namespace fpgray {
@@ -59,8 +61,13 @@ SceneState::~SceneState()
 
 }  // namespace detail
 
+using detail::card_label;
 using detail::DeviceState;
+using detail::run_on_device;
 using detail::SceneState;
+using detail::transfer_timeout_ms;
+using detail::upload_retrying;
+using detail::upload_to_group;
 
 // A group's scene answers for its first card's (every card holds the same)
 static const SceneState *first_part(const std::shared_ptr<SceneState> &s)
@@ -87,10 +94,6 @@ bool file_exists(const std::string &p)
     struct stat st;
     return ::stat(p.c_str(), &st) == 0;
 }
-
-// Time a transfer of units may take on a healthy card: the driver's default
-// plus 10 us per unit (the thesis' card does about 1 us per ray).
-uint32_t transfer_timeout_ms(size_t units) { return uint32_t(10000 + units / 100); }
 
 }  // namespace
 
@@ -354,8 +357,10 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
     return st;
 }
 
-std::shared_ptr<SceneState> upload_retrying(const std::shared_ptr<Card> &card,
-                                            const CompiledScene &cs)
+}  // namespace
+
+std::shared_ptr<SceneState> detail::upload_retrying(const std::shared_ptr<Card> &card,
+                                                    const CompiledScene &cs)
 {
     for (int attempt = 0;; ++attempt) {
         try {
@@ -368,50 +373,6 @@ std::shared_ptr<SceneState> upload_retrying(const std::shared_ptr<Card> &card,
     }
 }
 
-// Which card of a group an error came from, in its message.
-std::string card_label(const DeviceState &d, size_t k)
-{
-    return "card " + std::to_string(k) + " of " + std::to_string(d.cards.size()) + " (" +
-           d.cards[k]->name + ")";
-}
-
-// An Error's own words, without the "fpgray: " and the errno, bits and
-// code that its constructor adds around them (they are added again).
-std::string own_words(const Error &x)
-{
-    std::string w = x.what();
-    if (w.rfind("fpgray: ", 0) == 0)
-        w.erase(0, 8);
-    std::string tail;
-    if (x.sys_errno())
-        tail += std::string(": ") + std::strerror(x.sys_errno()) + " (errno " +
-                std::to_string(x.sys_errno()) + ")";
-    if (x.device_bits()) {
-        char bits[48];
-        std::snprintf(bits, sizeof(bits), " [card error bits 0x%x]", x.device_bits());
-        tail += bits;
-    }
-    tail += std::string(" (") + to_string(x.code()) + ")";
-    if (w.size() >= tail.size() && w.compare(w.size() - tail.size(), tail.size(), tail) == 0)
-        w.resize(w.size() - tail.size());
-    return w;
-}
-
-[[noreturn]] void rethrow_from_card(const DeviceState &d, size_t k, std::exception_ptr e,
-                                    const std::string &tail = "")
-{
-    try {
-        std::rethrow_exception(e);
-    } catch (const Error &x) {
-        throw Error(x.code(), card_label(d, k) + ": " + own_words(x) + tail, x.sys_errno(),
-                    x.device_bits());
-    } catch (const std::exception &x) {
-        throw Error(ErrorCode::System, card_label(d, k) + ": " + x.what() + tail);
-    }
-}
-
-}  // namespace
-
 Scene Device::upload(const CompiledScene &cs)
 {
     DeviceState &d = self();
@@ -423,26 +384,7 @@ Scene Device::upload(const CompiledScene &cs)
         s.state_ = upload_retrying(d.card, cs);
         return s;
     }
-    // a group: the scene goes to every card, all at once; if one card
-    // refuses, the scene is released from the others again (by the parts'
-    // destructors) and the call throws that card's error
-    std::vector<std::shared_ptr<SceneState>> parts(d.cards.size());
-    std::vector<std::exception_ptr> failed(d.cards.size());
-    d.group->run_all([&](size_t k) {
-        try {
-            parts[k] = upload_retrying(d.cards[k], cs);
-        } catch (...) {
-            failed[k] = std::current_exception();
-        }
-    });
-    for (size_t k = 0; k < failed.size(); ++k)
-        if (failed[k])
-            rethrow_from_card(d, k, failed[k]);
-    auto st = std::make_shared<SceneState>();
-    st->stats = cs.stats();
-    st->triangles = cs.triangle_count();
-    st->parts = std::move(parts);
-    s.state_ = std::move(st);
+    s.state_ = upload_to_group(d, cs);
     return s;
 }
 
@@ -478,233 +420,6 @@ void check_batch(const SceneState *st, const DeviceState &d, const void *rays, c
     check_scene(st, d);
     if (n && (!rays || !out))
         throw Error(ErrorCode::InvalidArgument, std::string(what) + ": null ray or result buffer");
-}
-
-// Barycentrics of a hit point, for cards without KdINTB.
-void barycentrics(const fpg_vertex *v, const Ray &r, float t, float *u, float *w)
-{
-    double p[3], e1[3], e2[3], q[3];
-    const double o[3] = {r.org[0], r.org[1], r.org[2]};
-    for (int k = 0; k < 3; ++k) {
-        const double a = (&v[0].x)[k], b = (&v[1].x)[k], c = (&v[2].x)[k];
-        p[k] = o[k] + double(t) * r.dir[k];
-        e1[k] = b - a;
-        e2[k] = c - a;
-        q[k] = p[k] - a;
-    }
-    const double d11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
-    const double d12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
-    const double d22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
-    const double q1 = q[0] * e1[0] + q[1] * e1[1] + q[2] * e1[2];
-    const double q2 = q[0] * e2[0] + q[1] * e2[1] + q[2] * e2[2];
-    const double den = d11 * d22 - d12 * d12;
-    *u = den != 0 ? float((d22 * q1 - d12 * q2) / den) : 0.f;
-    *w = den != 0 ? float((d11 * q2 - d12 * q1) / den) : 0.f;
-}
-
-// Staging for one batch: on the stack for a few rays (the one-ray call of
-// pbrt-fpgray allocates nothing), else per thread, kept between calls.
-class Staging {
-public:
-    void size(size_t rays, size_t out_blocks)
-    {
-        if (rays <= kSmall && rays * out_blocks <= 2 * kSmall) {
-            in_ = small_in_;
-            out_ = small_out_;
-            return;
-        }
-        thread_local std::vector<inIntersectRay> big_in;
-        thread_local std::vector<fpg_block> big_out;
-        if (big_in.size() < rays)
-            big_in.resize(rays);
-        if (big_out.size() < rays * out_blocks)
-            big_out.resize(rays * out_blocks);
-        in_ = big_in.data();
-        out_ = big_out.data();
-    }
-    inIntersectRay *in() { return in_; }
-    fpg_block *out() { return out_; }
-
-private:
-    static constexpr size_t kSmall = 16;
-    inIntersectRay small_in_[kSmall];
-    fpg_block small_out_[2 * kSmall];
-    inIntersectRay *in_ = nullptr;
-    fpg_block *out_ = nullptr;
-};
-
-// One card transfer per batch; each ray names its slot in its rayid
-// (dedicated scene ids), so scenes need no CHGSCN per call and several
-// scenes can be used concurrently. Every batch checks at run time that the
-// scene is still on the card, so a job queued before a reset fails.
-void run_rays(Card &card, const SceneState &st, const Ray *rays, size_t n, bool occlusion,
-              Hit *hits, uint8_t *occ, size_t batch_limit)
-{
-    const bool bary = !occlusion && (card.functions & FPG_FN_KDINT_BARY);
-    const uint32_t op = occlusion ? ((card.functions & FPG_FN_KDOCC) ? FPG_OP_KDOCC : FPG_OP_KDINT)
-                                  : (bary ? FPG_OP_KDINTB : FPG_OP_KDINT);
-    const uint8_t out_blocks = bary ? FPG_KDINTB_OUT : FPG_KDINT_OUT;
-    const size_t limit = std::max<size_t>(1, std::min<size_t>(batch_limit, card.max_rays[out_blocks]));
-    const uint32_t slot_bits = st.slot << FPG_RAYID_SLOT_SHIFT;
-    Staging stage;
-    for (size_t at = 0; at < n; at += limit) {
-        const size_t m = std::min(limit, n - at);
-        stage.size(m, out_blocks);
-        inIntersectRay *in = stage.in();
-        fpg_block *out = stage.out();
-        for (size_t i = 0; i < m; ++i) {
-            const Ray &r = rays[at + i];
-            inIntersectRay &x = in[i];
-            x.rayid = slot_bits | uint32_t(i);
-            x.ox = r.org[0];
-            x.oy = r.org[1];
-            x.oz = r.org[2];
-            x.dx = r.dir[0];
-            x.dy = r.dir[1];
-            x.dz = r.dir[2];
-            x.rtmax = r.tmax;
-        }
-        Transfer t;
-        t.command = FPG_CMD(op, m);
-        t.arg = FPG_ARG_DEDICATED_SLOT;
-        t.read_pattern = FPG_KDINT_IN;
-        t.write_pattern = out_blocks;
-        t.offset = card.ray_offset[out_blocks];
-        t.src = in;
-        t.dst = out;
-        t.timeout_ms = transfer_timeout_ms(m);
-        card.transfer(t, &st.generation);
-        for (size_t i = 0; i < m; ++i) {
-            outIntersectRay o;
-            std::memcpy(&o, &out[i * out_blocks], sizeof(o));
-            if (o.rayid != (slot_bits | uint32_t(i)))
-                throw Error(ErrorCode::DeviceError,
-                            "result " + std::to_string(at + i) + " came back with ray id " +
-                                std::to_string(o.rayid) + ": a result was lost or reordered");
-            const bool failed = o.primitiveid >= FPG_PRIM_ERROR;
-            const uint32_t code = failed ? (o.primitiveid & 0xffu) : 0;
-            if (code == FPG_RAYERR_NO_SCENE)  // someone unloaded or reset it behind us
-                throw_scene_lost("the card answered that slot " + std::to_string(st.slot) +
-                                 " holds no scene");
-            const bool is_hit = o.intersected == 1 && !failed;
-            if (occlusion) {
-                occ[at + i] = failed ? uint8_t(kOcclusionError | code)
-                                     : (is_hit ? kOccluded : kNotOccluded);
-                continue;
-            }
-            Hit &h = hits[at + i];
-            h = Hit();
-            h.t = o.rtmax;
-            h.error = code;
-            if (!is_hit)
-                continue;
-            if (o.primitiveid >= st.triangles)
-                throw Error(ErrorCode::DeviceError,
-                            "result " + std::to_string(at + i) + " names triangle " +
-                                std::to_string(o.primitiveid) + " that the scene does not have");
-            h.prim_id = o.primitiveid;
-            if (bary) {
-                fpg_hit_bary hb;
-                std::memcpy(&hb, &out[i * out_blocks], sizeof(hb));
-                h.u = hb.b1;
-                h.v = hb.b2;
-            } else {
-                barycentrics(&st.vertices[3 * size_t(h.prim_id)], rays[at + i], h.t, &h.u, &h.v);
-            }
-        }
-    }
-}
-
-// A group splits a call: smaller calls go whole to one card (round robin,
-// no helper thread woken); larger ones are cut into chunks that the cards
-// take as they finish (a busy or slower card takes fewer), at least 8 per
-// card so that the load evens out, each chunk written in place so results
-// stay in order.
-constexpr size_t kGroupMinChunk = 1024;
-
-struct CardFailure {
-    size_t card, at, n;
-    std::exception_ptr error;
-};
-
-// Rays [0, n) on the Device's card or cards. When a card of a group fails,
-// the other cards go on with the rest, the rays of its failed chunk are
-// traced again on a card that did not fail, and the call then throws the
-// card's error (naming it): every result is written, nothing is lost, and
-// the caller learns that a card needs attention (a lost scene, a timeout).
-void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t n,
-                   bool occlusion, Hit *hits, uint8_t *occ, size_t limit)
-{
-    if (d.cards.size() == 1) {
-        run_rays(*d.card, st, rays, n, occlusion, hits, occ, limit);
-        return;
-    }
-    const size_t cards = d.cards.size();
-    auto run_part = [&](size_t k, size_t at, size_t m) {
-        run_rays(*d.cards[k], *st.parts[k], rays + at, m, occlusion, hits ? hits + at : nullptr,
-                 occ ? occ + at : nullptr, limit);
-    };
-    std::vector<CardFailure> failures;
-    if (n <= kGroupMinChunk) {
-        const size_t k = d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
-        try {
-            run_part(k, 0, n);
-            return;
-        } catch (...) {
-            failures.push_back({k, 0, n, std::current_exception()});
-        }
-    } else {
-        const size_t chunk =
-            std::max<size_t>(1, std::min(limit, std::max(kGroupMinChunk, n / (cards * 8))));
-        std::atomic<size_t> next{0};
-        std::mutex fail_lock;
-        d.group->run_all([&](size_t k) {
-            for (;;) {
-                const size_t at = next.fetch_add(chunk);
-                if (at >= n)
-                    return;
-                const size_t m = std::min(chunk, n - at);
-                try {
-                    run_part(k, at, m);
-                } catch (...) {
-                    std::lock_guard<std::mutex> l(fail_lock);
-                    failures.push_back({k, at, m, std::current_exception()});
-                    return;  // a failed card takes no more rays in this call
-                }
-            }
-        });
-    }
-    if (failures.empty())
-        return;
-    std::sort(failures.begin(), failures.end(),
-              [](const CardFailure &a, const CardFailure &b) { return a.at < b.at; });
-    std::vector<bool> failed(cards, false);
-    for (const CardFailure &f : failures)
-        failed[f.card] = true;
-    size_t lost = 0;
-    for (const CardFailure &f : failures) {
-        bool done = false;
-        for (size_t k = 0; k < cards && !done; ++k) {
-            if (failed[k])
-                continue;
-            try {
-                run_part(k, f.at, f.n);
-                done = true;
-            } catch (...) {
-                failed[k] = true;  // and on to the next healthy card
-            }
-        }
-        if (!done)
-            lost += f.n;
-    }
-    const CardFailure &first = failures[0];
-    const std::string range =
-        "rays " + std::to_string(first.at) + " .. " + std::to_string(first.at + first.n - 1);
-    rethrow_from_card(
-        d, first.card, first.error,
-        lost ? "; " + std::to_string(lost) + " rays are not answered (no card of the group could)"
-             : " (" + range + "); " + std::string(failures.size() > 1 ? "those cards' rays" : "its rays") +
-                   " were traced again on the other cards: every result is written");
 }
 
 }  // namespace
