@@ -16,7 +16,7 @@ MULTI_GUEST_BINS = $(DRIVER_KO) $(RELEASE)/tests/api/test_api $(RELEASE)/tests/b
 test-multi: driver driver-debug
 	FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) multi-card "-device fpgray -device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/70-multi-card.sh $(G)/99-dmesg-clean.sh -- $(MULTI_GUEST_BINS)
-	$(DBG) tests/vm/boot.sh $(BUILD) card-resources-debug "-device fpgray -device fpgray" \
+	$(DBG) tests/vm/boot.sh $(BUILD) card-resources-debug "-device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/72-card-resources.sh $(G)/99-dmesg-clean.sh -- \
 	  $(DRIVER_KO_DEBUG) $(RELEASE)/tests/api/test_api
 
