@@ -8,10 +8,12 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/ioctl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <vector>
 
@@ -133,7 +135,9 @@ TEST(CardResources, TheDriverHandsOutSlotsAndLinesAndTakesThemBackOnClose)
 
 // Two processes upload at once: each must trace its own scene. Before the
 // driver handed out slots both took slot 0 at line 1 and the later upload
-// answered for both.
+// answered for both. The second process is this program again, running
+// the test below (posix_spawn, not fork: a test process with in-process
+// cards is too large to fork in a 1 GiB guest).
 TEST(CardResources, TwoProcessesUploadingAtOnceEachTraceTheirOwnScene)
 {
     if (!on_driver())
@@ -142,48 +146,63 @@ TEST(CardResources, TwoProcessesUploadingAtOnceEachTraceTheirOwnScene)
     ASSERT_EQ(::pipe(up), 0);
     ASSERT_EQ(::pipe(go), 0);
     ASSERT_EQ(::pipe(result), 0);
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-        // every path writes "up" and a result, so the parent never hangs
-        char ok = 0, c = 1;
-        bool said_up = false;
-        try {
-            fpgray::Device dev(test_device_name());
-            fpgray::Scene s = dev.upload(quad_at(2));
-            said_up = ::write(up[1], &c, 1) == 1;  // uploaded
-            (void)!::read(go[0], &c, 1);           // the parent uploaded too
-            auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
-            ok = h[0].hit() && h[0].t == 2.f ? 1 : 2;
-        } catch (...) {
-            ok = 3;
-        }
-        if (!said_up)
-            (void)!::write(up[1], &c, 1);
-        (void)!::write(result[1], &ok, 1);
-        ::_exit(0);
-    }
+    const std::string fds = "FPGRAY_CARD_CHILD=" + std::to_string(up[1]) + "," +
+                            std::to_string(go[0]) + "," + std::to_string(result[1]);
+    const std::string dev = "FPGRAY_TEST_DEVICE=" + test_device_name();
+    std::string filter = "--gtest_filter=CardResources.TheOtherProcessOfTwo";
+    char *argv[] = {const_cast<char *>("test_api"), &filter[0], nullptr};
+    char *envp[] = {const_cast<char *>(fds.c_str()), const_cast<char *>(dev.c_str()), nullptr};
+    pid_t child = -1;
+    ASSERT_EQ(::posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv, envp), 0);
+    for (int fd : {up[1], go[0], result[1]})
+        ::close(fd);  // the child's ends
     char c = 0;
-    ASSERT_EQ(::read(up[0], &c, 1), 1);
-    fpgray::Device dev(test_device_name());
-    fpgray::Scene s = dev.upload(quad_at(3));
+    ASSERT_EQ(::read(up[0], &c, 1), 1) << "the other process did not start";
+    fpgray::Device dev_here(test_device_name());
+    fpgray::Scene s = dev_here.upload(quad_at(3));
     ASSERT_EQ(::write(go[1], &c, 1), 1);
     char child_ok = 0;
     ASSERT_EQ(::read(result[0], &child_ok, 1), 1);
     int status = 0;
     ::waitpid(child, &status, 0);
-    EXPECT_EQ(child_ok, 1) << "the child saw another scene (2) or failed (3)";
-    auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
+    EXPECT_EQ(child_ok, 1) << "the other process saw another scene (2) or failed (3)";
+    auto h = dev_here.intersect(s, {ray_z(0.2f, 0.3f)});
     ASSERT_TRUE(h[0].hit());
     EXPECT_EQ(h[0].t, 3.f);
-    // the child's exit gave its slot back: 15 more uploads fit beside ours
+    // its exit gave its slot back: 15 more uploads fit beside ours
     std::vector<fpgray::Scene> more;
     for (int i = 0; i < 15; ++i)
-        more.push_back(dev.upload(quad_at(float(4 + i))));
+        more.push_back(dev_here.upload(quad_at(float(4 + i))));
     for (int i = 0; i < 15; ++i)
-        EXPECT_EQ(dev.intersect(more[i], {ray_z(0.1f, 0.1f)})[0].t, float(4 + i)) << i;
-    for (int fd : {up[0], up[1], go[0], go[1], result[0], result[1]})
+        EXPECT_EQ(dev_here.intersect(more[i], {ray_z(0.1f, 0.1f)})[0].t, float(4 + i)) << i;
+    for (int fd : {up[0], go[1], result[0]})
         ::close(fd);
+}
+
+// The other process of the test above (skipped unless it started it).
+TEST(CardResources, TheOtherProcessOfTwo)
+{
+    const char *fds = std::getenv("FPGRAY_CARD_CHILD");
+    if (!fds)
+        GTEST_SKIP() << "run by TwoProcessesUploadingAtOnceEachTraceTheirOwnScene";
+    int up = -1, go = -1, result = -1;
+    ASSERT_EQ(std::sscanf(fds, "%d,%d,%d", &up, &go, &result), 3);
+    // every path writes "up" and a result, so the parent never hangs
+    char ok = 0, c = 1;
+    bool said_up = false;
+    try {
+        fpgray::Device dev(test_device_name());
+        fpgray::Scene s = dev.upload(quad_at(2));
+        said_up = ::write(up, &c, 1) == 1;  // uploaded
+        (void)!::read(go, &c, 1);           // the parent uploaded too
+        auto h = dev.intersect(s, {ray_z(0.2f, 0.3f)});
+        ok = h[0].hit() && h[0].t == 2.f ? 1 : 2;
+    } catch (...) {
+        ok = 3;
+    }
+    if (!said_up)
+        (void)!::write(up, &c, 1);
+    (void)!::write(result, &ok, 1);
 }
 
 // The thesis API addresses slot 0 and the lines it loads itself; a Device
