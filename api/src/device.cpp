@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // fpgray::Device and fpgray::Scene: scenes in the card's slots and RAM,
-// batched intersection over the card's transfer, asynchronous jobs.
+// the Device's calls and asynchronous jobs (the rays themselves:
+// ray_batches.cpp on one card, device_group.cpp across a group's cards).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "device_ops.hpp"
 #include "device_state.hpp"
 
 namespace fpgray {
@@ -28,6 +30,15 @@ SceneState::~SceneState()
     if (!card)
         return;  // never got a slot
     std::lock_guard<std::mutex> book(card->book_lock);
+    // the driver's allocation is given back whatever happened to the scene
+    struct DriverFree {
+        SceneState *s;
+        ~DriverFree()
+        {
+            if (s->driver_allocated)
+                s->card->backend->free_scene(s->slot, s->first_line, s->lines);
+        }
+    } driver_free{this};
     card->sync_table();
     if (generation != card->table_generation)
         return;  // lost in a reset: the table was cleared with it
@@ -50,18 +61,29 @@ SceneState::~SceneState()
 
 }  // namespace detail
 
+using detail::card_label;
 using detail::DeviceState;
+using detail::run_on_device;
 using detail::SceneState;
+using detail::transfer_timeout_ms;
+using detail::upload_retrying;
+using detail::upload_to_group;
 
-uint32_t Scene::slot() const { return state_ ? state_->slot : 0; }
+// A group's scene answers for its first card's (every card holds the same)
+static const SceneState *first_part(const std::shared_ptr<SceneState> &s)
+{
+    return !s ? nullptr : s->parts.empty() ? s.get() : s->parts[0].get();
+}
+
+uint32_t Scene::slot() const { return state_ ? first_part(state_)->slot : 0; }
 const BuildStats &Scene::stats() const
 {
     static const BuildStats none;
     return state_ ? state_->stats : none;
 }
 size_t Scene::triangle_count() const { return state_ ? state_->triangles : 0; }
-uint32_t Scene::first_line() const { return state_ ? state_->first_line : 0; }
-size_t Scene::ram_lines() const { return state_ ? state_->lines : 0; }
+uint32_t Scene::first_line() const { return state_ ? first_part(state_)->first_line : 0; }
+size_t Scene::ram_lines() const { return state_ ? first_part(state_)->lines : 0; }
 
 namespace {
 
@@ -72,10 +94,6 @@ bool file_exists(const std::string &p)
     struct stat st;
     return ::stat(p.c_str(), &st) == 0;
 }
-
-// Time a transfer of units may take on a healthy card: the driver's default
-// plus 10 us per unit (the thesis' card does about 1 us per ray).
-uint32_t transfer_timeout_ms(size_t units) { return uint32_t(10000 + units / 100); }
 
 }  // namespace
 
@@ -93,8 +111,15 @@ Device::Device(const std::string &name) : impl_(std::make_unique<DeviceState>())
 {
     const bool by_default = name.empty();
     impl_->name = by_default ? default_name() : name;
-    impl_->card = open_card(impl_->name);
-    impl_->batch_limit = std::min<size_t>(kDefaultBatch, impl_->card->max_rays[1]);
+    size_t limit = kDefaultBatch;
+    for (const std::string &m : group_members(impl_->name)) {
+        impl_->cards.push_back(open_card(m));
+        limit = std::min<size_t>(limit, impl_->cards.back()->max_rays[1]);
+    }
+    impl_->card = impl_->cards[0];
+    if (impl_->cards.size() > 1)
+        impl_->group = std::make_unique<GroupRunner>(impl_->cards.size());
+    impl_->batch_limit = limit;
     if (by_default && impl_->name == "emu") {
         impl_->note = "no card: FPGRAY_DEVICE is unset and /dev/fpgray0 does not exist, so "
                       "this is the in-process card model";
@@ -114,22 +139,53 @@ DeviceState &Device::self() const
     return *impl_;
 }
 
+size_t Device::card_count() const { return self().cards.size(); }
+
 DeviceInfo Device::info() const
 {
     DeviceState &d = self();
     DeviceInfo i = d.card->backend->info();
     i.note = d.note;
+    if (d.cards.size() == 1)
+        return i;
+    // a group: what every card has (the functions all have, the smallest
+    // RAM and output buffer), its resets summed
+    i.name = d.name;
+    i.backend = "group of " + std::to_string(d.cards.size()) + " cards: " + i.backend;
+    for (size_t k = 1; k < d.cards.size(); ++k) {
+        const DeviceInfo o = d.cards[k]->backend->info();
+        if (i.backend.find(o.backend) == std::string::npos)
+            i.backend += ", " + o.backend;
+        i.functions &= o.functions;
+        i.ram_lines = std::min(i.ram_lines, o.ram_lines);
+        i.outbuf_blocks = std::min(i.outbuf_blocks, o.outbuf_blocks);
+        i.resets += o.resets;
+    }
     return i;
 }
 
+namespace {
+
+// The one card of a call that addresses a card (registers, raw transfers)
+Card &single_card(DeviceState &d, const char *what)
+{
+    if (d.cards.size() != 1)
+        throw Error(ErrorCode::NotSupported,
+                    std::string(what) + " addresses one card: open a member of the group '" +
+                        d.name + "' as a Device of its own");
+    return *d.card;
+}
+
+}  // namespace
+
 uint32_t Device::read_register(uint32_t word) const
 {
-    return self().card->backend->read_register(word);
+    return single_card(self(), "read_register").backend->read_register(word);
 }
 
 CardStats Device::stats() const
 {
-    Backend &b = *self().card->backend;
+    Backend &b = *single_card(self(), "stats").backend;
     CardStats s;
     const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
     if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_TIMED))
@@ -168,7 +224,7 @@ CardStats Device::stats() const
 
 RayOperations Device::ray_operations(uint32_t index) const
 {
-    Backend &b = *self().card->backend;
+    Backend &b = *single_card(self(), "ray_operations").backend;
     const uint32_t status = b.read_register(FPG_REG_TM_STATUS);
     if (status == FPG_EMPTY_WORD || !(status & FPG_TM_STATUS_STATS))
         throw Error(ErrorCode::NotSupported, "ray_operations: the card is not a timed \"s\" design");
@@ -191,19 +247,25 @@ RayOperations Device::ray_operations(uint32_t index) const
     return r;
 }
 
-void Device::reset() { self().card->reset(); }
+void Device::reset()
+{
+    for (auto &c : self().cards)
+        c->reset();
+}
 
 void Device::set_batch_limit(size_t rays)
 {
     DeviceState &d = self();
     if (rays < 1 || rays > FPG_CMD_MAX_UNITS)
         throw Error(ErrorCode::InvalidArgument, "batch limit must be 1 .. 16,777,215 rays");
-    d.batch_limit = std::min<size_t>(rays, d.card->max_rays[1]);
+    for (auto &c : d.cards)
+        rays = std::min<size_t>(rays, c->max_rays[1]);
+    d.batch_limit = rays;
 }
 
 size_t Device::batch_limit() const { return self().batch_limit; }
 
-void Device::transfer(const Transfer &t) { self().card->transfer(t); }
+void Device::transfer(const Transfer &t) { single_card(self(), "transfer").transfer(t); }
 
 Scene Device::upload(const Mesh &mesh, const BuildOptions &opt)
 {
@@ -223,21 +285,39 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
         std::lock_guard<std::mutex> book(c.book_lock);
         c.sync_table();
         uint32_t slot = FPG_SCENE_SLOTS;
-        for (uint32_t i = 0; i < FPG_SCENE_SLOTS; ++i)
-            if (c.slots[i] == Card::Slot::Free) {
-                slot = i;
-                break;
-            }
-        if (slot == FPG_SCENE_SLOTS)
-            throw Error(ErrorCode::InvalidArgument,
-                        "all 16 scene slots of the card are in use: release a Scene first");
         uint32_t first = 0;
-        if (!c.ram.alloc(lines, &first))
-            throw Error(ErrorCode::SceneTooLarge,
-                        "the scene needs " + std::to_string(lines) + " RAM lines (" +
-                            std::to_string(lines * 16 / (1024 * 1024)) + " MiB); the card has " +
-                            std::to_string(c.ram.free_lines()) + " free of " +
-                            std::to_string(c.ram.total()));
+        if (c.backend->shares_card_resources()) {
+            // the driver hands out slot and lines across processes; this
+            // process' book still knows what its thesis API holds
+            // above what the thesis API of this process addresses itself
+            // (slot 0, the lines it loaded), which the driver does not know
+            c.backend->alloc_scene(lines, c.slots[0] == Card::Slot::Thesis ? 1 : 0,
+                                   c.ram.thesis_end(), &slot, &first);
+            if (slot >= FPG_SCENE_SLOTS || c.slots[slot] != Card::Slot::Free ||
+                !c.ram.take(first, lines)) {
+                c.backend->free_scene(slot, first, lines);
+                throw Error(ErrorCode::InvalidArgument,
+                            "the card's driver gave slot " + std::to_string(slot) + " at line " +
+                                std::to_string(first) +
+                                ", which the thesis API of this process uses");
+            }
+            st->driver_allocated = true;
+        } else {
+            for (uint32_t i = 0; i < FPG_SCENE_SLOTS; ++i)
+                if (c.slots[i] == Card::Slot::Free) {
+                    slot = i;
+                    break;
+                }
+            if (slot == FPG_SCENE_SLOTS)
+                throw Error(ErrorCode::InvalidArgument,
+                            "all 16 scene slots of the card are in use: release a Scene first");
+            if (!c.ram.alloc(lines, &first))
+                throw Error(ErrorCode::SceneTooLarge,
+                            "the scene needs " + std::to_string(lines) + " RAM lines (" +
+                                std::to_string(lines * 16 / (1024 * 1024)) +
+                                " MiB); the card has " + std::to_string(c.ram.free_lines()) +
+                                " free of " + std::to_string(c.ram.total()));
+        }
         c.slots[slot] = Card::Slot::Scene;
         st->card = card;
         st->slot = slot;
@@ -279,17 +359,12 @@ std::shared_ptr<SceneState> upload_once(const std::shared_ptr<Card> &card,
 
 }  // namespace
 
-Scene Device::upload(const CompiledScene &cs)
+std::shared_ptr<SceneState> detail::upload_retrying(const std::shared_ptr<Card> &card,
+                                                    const CompiledScene &cs)
 {
-    DeviceState &d = self();
-    if (cs.triangle_count() == 0 || cs.nodes().empty())
-        throw Error(ErrorCode::BadScene,
-                    "the compiled scene is empty (make one with compile_scene())");
-    Scene s;
     for (int attempt = 0;; ++attempt) {
         try {
-            s.state_ = upload_once(d.card, cs);
-            return s;
+            return upload_once(card, cs);
         } catch (const Error &e) {
             // a reset during the upload (by the driver, another user): once more
             if (e.code() != ErrorCode::SceneLost || attempt > 0)
@@ -298,160 +373,53 @@ Scene Device::upload(const CompiledScene &cs)
     }
 }
 
+Scene Device::upload(const CompiledScene &cs)
+{
+    DeviceState &d = self();
+    if (cs.triangle_count() == 0 || cs.nodes().empty())
+        throw Error(ErrorCode::BadScene,
+                    "the compiled scene is empty (make one with compile_scene())");
+    Scene s;
+    if (d.cards.size() == 1) {
+        s.state_ = upload_retrying(d.card, cs);
+        return s;
+    }
+    s.state_ = upload_to_group(d, cs);
+    return s;
+}
+
 namespace {
 
-void check_scene(const SceneState *st, const Card *card)
+void check_scene(const SceneState *st, const DeviceState &d)
 {
     if (!st)
         throw Error(ErrorCode::InvalidArgument, "the scene is empty (not uploaded)");
-    if (st->card.get() != card)
-        throw Error(ErrorCode::InvalidArgument, "the scene belongs to another card");
-    if (st->generation != card->generation.load())
-        throw_scene_lost("the scene was lost by a reset of the card");
+    if (d.cards.size() == 1) {
+        if (st->card != d.card)
+            throw Error(ErrorCode::InvalidArgument, "the scene belongs to another card");
+        if (st->generation != d.card->generation.load())
+            throw_scene_lost("the scene was lost by a reset of the card");
+        return;
+    }
+    if (st->parts.size() != d.cards.size())
+        throw Error(ErrorCode::InvalidArgument,
+                    "the scene was not uploaded through this device group");
+    for (size_t k = 0; k < d.cards.size(); ++k) {
+        if (st->parts[k]->card != d.cards[k])
+            throw Error(ErrorCode::InvalidArgument,
+                        "the scene was not uploaded through this device group");
+        if (st->parts[k]->generation != d.cards[k]->generation.load())
+            throw_scene_lost(card_label(d, k) + ": the scene was lost by a reset of the card");
+    }
 }
 
 // The checks every batch call makes before it touches the card.
-void check_batch(const SceneState *st, const Card *card, const void *rays, const void *out,
+void check_batch(const SceneState *st, const DeviceState &d, const void *rays, const void *out,
                  size_t n, const char *what)
 {
-    check_scene(st, card);
+    check_scene(st, d);
     if (n && (!rays || !out))
         throw Error(ErrorCode::InvalidArgument, std::string(what) + ": null ray or result buffer");
-}
-
-// Barycentrics of a hit point, for cards without KdINTB.
-void barycentrics(const fpg_vertex *v, const Ray &r, float t, float *u, float *w)
-{
-    double p[3], e1[3], e2[3], q[3];
-    const double o[3] = {r.org[0], r.org[1], r.org[2]};
-    for (int k = 0; k < 3; ++k) {
-        const double a = (&v[0].x)[k], b = (&v[1].x)[k], c = (&v[2].x)[k];
-        p[k] = o[k] + double(t) * r.dir[k];
-        e1[k] = b - a;
-        e2[k] = c - a;
-        q[k] = p[k] - a;
-    }
-    const double d11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
-    const double d12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
-    const double d22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
-    const double q1 = q[0] * e1[0] + q[1] * e1[1] + q[2] * e1[2];
-    const double q2 = q[0] * e2[0] + q[1] * e2[1] + q[2] * e2[2];
-    const double den = d11 * d22 - d12 * d12;
-    *u = den != 0 ? float((d22 * q1 - d12 * q2) / den) : 0.f;
-    *w = den != 0 ? float((d11 * q2 - d12 * q1) / den) : 0.f;
-}
-
-// Staging for one batch: on the stack for a few rays (the one-ray call of
-// pbrt-fpgray allocates nothing), else per thread, kept between calls.
-class Staging {
-public:
-    void size(size_t rays, size_t out_blocks)
-    {
-        if (rays <= kSmall && rays * out_blocks <= 2 * kSmall) {
-            in_ = small_in_;
-            out_ = small_out_;
-            return;
-        }
-        thread_local std::vector<inIntersectRay> big_in;
-        thread_local std::vector<fpg_block> big_out;
-        if (big_in.size() < rays)
-            big_in.resize(rays);
-        if (big_out.size() < rays * out_blocks)
-            big_out.resize(rays * out_blocks);
-        in_ = big_in.data();
-        out_ = big_out.data();
-    }
-    inIntersectRay *in() { return in_; }
-    fpg_block *out() { return out_; }
-
-private:
-    static constexpr size_t kSmall = 16;
-    inIntersectRay small_in_[kSmall];
-    fpg_block small_out_[2 * kSmall];
-    inIntersectRay *in_ = nullptr;
-    fpg_block *out_ = nullptr;
-};
-
-// One card transfer per batch; each ray names its slot in its rayid
-// (dedicated scene ids), so scenes need no CHGSCN per call and several
-// scenes can be used concurrently. Every batch checks at run time that the
-// scene is still on the card, so a job queued before a reset fails.
-void run_rays(Card &card, const SceneState &st, const Ray *rays, size_t n, bool occlusion,
-              Hit *hits, uint8_t *occ, size_t batch_limit)
-{
-    const bool bary = !occlusion && (card.functions & FPG_FN_KDINT_BARY);
-    const uint32_t op = occlusion ? ((card.functions & FPG_FN_KDOCC) ? FPG_OP_KDOCC : FPG_OP_KDINT)
-                                  : (bary ? FPG_OP_KDINTB : FPG_OP_KDINT);
-    const uint8_t out_blocks = bary ? FPG_KDINTB_OUT : FPG_KDINT_OUT;
-    const size_t limit = std::max<size_t>(1, std::min<size_t>(batch_limit, card.max_rays[out_blocks]));
-    const uint32_t slot_bits = st.slot << FPG_RAYID_SLOT_SHIFT;
-    Staging stage;
-    for (size_t at = 0; at < n; at += limit) {
-        const size_t m = std::min(limit, n - at);
-        stage.size(m, out_blocks);
-        inIntersectRay *in = stage.in();
-        fpg_block *out = stage.out();
-        for (size_t i = 0; i < m; ++i) {
-            const Ray &r = rays[at + i];
-            inIntersectRay &x = in[i];
-            x.rayid = slot_bits | uint32_t(i);
-            x.ox = r.org[0];
-            x.oy = r.org[1];
-            x.oz = r.org[2];
-            x.dx = r.dir[0];
-            x.dy = r.dir[1];
-            x.dz = r.dir[2];
-            x.rtmax = r.tmax;
-        }
-        Transfer t;
-        t.command = FPG_CMD(op, m);
-        t.arg = FPG_ARG_DEDICATED_SLOT;
-        t.read_pattern = FPG_KDINT_IN;
-        t.write_pattern = out_blocks;
-        t.offset = card.ray_offset[out_blocks];
-        t.src = in;
-        t.dst = out;
-        t.timeout_ms = transfer_timeout_ms(m);
-        card.transfer(t, &st.generation);
-        for (size_t i = 0; i < m; ++i) {
-            outIntersectRay o;
-            std::memcpy(&o, &out[i * out_blocks], sizeof(o));
-            if (o.rayid != (slot_bits | uint32_t(i)))
-                throw Error(ErrorCode::DeviceError,
-                            "result " + std::to_string(at + i) + " came back with ray id " +
-                                std::to_string(o.rayid) + ": a result was lost or reordered");
-            const bool failed = o.primitiveid >= FPG_PRIM_ERROR;
-            const uint32_t code = failed ? (o.primitiveid & 0xffu) : 0;
-            if (code == FPG_RAYERR_NO_SCENE)  // someone unloaded or reset it behind us
-                throw_scene_lost("the card answered that slot " + std::to_string(st.slot) +
-                                 " holds no scene");
-            const bool is_hit = o.intersected == 1 && !failed;
-            if (occlusion) {
-                occ[at + i] = failed ? uint8_t(kOcclusionError | code)
-                                     : (is_hit ? kOccluded : kNotOccluded);
-                continue;
-            }
-            Hit &h = hits[at + i];
-            h = Hit();
-            h.t = o.rtmax;
-            h.error = code;
-            if (!is_hit)
-                continue;
-            if (o.primitiveid >= st.triangles)
-                throw Error(ErrorCode::DeviceError,
-                            "result " + std::to_string(at + i) + " names triangle " +
-                                std::to_string(o.primitiveid) + " that the scene does not have");
-            h.prim_id = o.primitiveid;
-            if (bary) {
-                fpg_hit_bary hb;
-                std::memcpy(&hb, &out[i * out_blocks], sizeof(hb));
-                h.u = hb.b1;
-                h.v = hb.b2;
-            } else {
-                barycentrics(&st.vertices[3 * size_t(h.prim_id)], rays[at + i], h.t, &h.u, &h.v);
-            }
-        }
-    }
 }
 
 }  // namespace
@@ -459,8 +427,8 @@ void run_rays(Card &card, const SceneState &st, const Ray *rays, size_t n, bool 
 void Device::intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "intersect");
-    run_rays(*d.card, *scene.state_, rays, n, false, hits, nullptr, d.batch_limit);
+    check_batch(scene.state_.get(), d, rays, hits, n, "intersect");
+    run_on_device(d, *scene.state_, rays, n, false, hits, nullptr, d.batch_limit);
 }
 
 std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &rays)
@@ -473,8 +441,8 @@ std::vector<Hit> Device::intersect(const Scene &scene, const std::vector<Ray> &r
 void Device::occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "occluded");
-    run_rays(*d.card, *scene.state_, rays, n, true, nullptr, out, d.batch_limit);
+    check_batch(scene.state_.get(), d, rays, out, n, "occluded");
+    run_on_device(d, *scene.state_, rays, n, true, nullptr, out, d.batch_limit);
 }
 
 std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray> &rays)
@@ -484,27 +452,30 @@ std::vector<uint8_t> Device::occluded(const Scene &scene, const std::vector<Ray>
     return out;
 }
 
+// The job holds the scene until it has run (the worker drops it then). It
+// runs on the Device's worker, which the DeviceState outlives.
 Job Device::submit_intersect(const Scene &scene, const Ray *rays, Hit *hits, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, hits, n, "submit_intersect");
-    // the job holds the scene until it has run (the worker drops it then)
-    auto card = d.card;
+    check_batch(scene.state_.get(), d, rays, hits, n, "submit_intersect");
+    DeviceState *dp = &d;
     auto st = scene.state_;
     const size_t limit = d.batch_limit;
-    return Job(d.enqueue(
-        [card, st, rays, hits, n, limit] { run_rays(*card, *st, rays, n, false, hits, nullptr, limit); }));
+    return Job(d.enqueue([dp, st, rays, hits, n, limit] {
+        run_on_device(*dp, *st, rays, n, false, hits, nullptr, limit);
+    }));
 }
 
 Job Device::submit_occluded(const Scene &scene, const Ray *rays, uint8_t *out, size_t n)
 {
     DeviceState &d = self();
-    check_batch(scene.state_.get(), d.card.get(), rays, out, n, "submit_occluded");
-    auto card = d.card;
+    check_batch(scene.state_.get(), d, rays, out, n, "submit_occluded");
+    DeviceState *dp = &d;
     auto st = scene.state_;
     const size_t limit = d.batch_limit;
-    return Job(d.enqueue(
-        [card, st, rays, out, n, limit] { run_rays(*card, *st, rays, n, true, nullptr, out, limit); }));
+    return Job(d.enqueue([dp, st, rays, out, n, limit] {
+        run_on_device(*dp, *st, rays, n, true, nullptr, out, limit);
+    }));
 }
 
 }  // namespace fpgray

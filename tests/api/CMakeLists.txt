@@ -8,6 +8,8 @@ add_executable(test_api
   test_api_robustness.cpp
   test_timing_api.cpp
   test_no_silent_wrong_answers.cpp
+  test_device_group.cpp
+  test_card_resources.cpp
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
@@ -31,3 +33,10 @@ target_include_directories(test_builder_identity PRIVATE ${PROJECT_SOURCE_DIR}/e
 target_link_libraries(test_builder_identity PRIVATE fpgray fpgray_test_support GTest::gtest_main)
 gtest_discover_tests(test_builder_identity DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "api;builder" TIMEOUT 1200)
+
+# make bench-multi (not a test): a device group against one card, issue 12
+# target 5 (mk/multi.mk)
+add_executable(fpgray-multi-bench ../bench/multi_bench.cpp ../support/embree_oracle.cpp)
+target_link_libraries(fpgray-multi-bench PRIVATE fpgray fpgray_test_support embree)
+set_target_properties(fpgray-multi-bench PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/bench)
