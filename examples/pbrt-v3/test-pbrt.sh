@@ -5,17 +5,23 @@
 # card does):
 #   1. render with "fpgray" "string dump": pbrt's own kdtree answers, every
 #      ray and its result go to a DUMP-FORMAT dump (traced order);
-#   2. render with "fpgray" on the in-process card;
-#   3. the images: identical for pbrt-card, nearly identical for stock pbrt
+#   2. render with "fpgray" on the in-process card (one ray per call), and
+#      for pbrt-card also in the batched mode (each tile's camera rays in one
+#      call: every camera ray, width x height x spp, answered from a batch,
+#      one batch per 16x16 tile);
+#   3. the images: identical for pbrt-card (batched too), nearly identical for stock pbrt
 #      (both renders on 1 thread: BDPT's light-tracing splats are summed
 #      in thread order, so 2 threads alone change low bits of the image);
 #   4. pbrt-dump-check: the card on every ray of the dump against pbrt, bit
-#      for bit (--exact for pbrt-card: any difference fails);
+#      for bit (--exact for pbrt-card: any difference fails), the rays in
+#      one call and (pbrt-card) one ray per call;
 #   5. fpgray-synthbench on the dump, every ray verified (pbrt-card; on stock
 #      pbrt's dumps the verdict is reported: its float edge functions put a
 #      few grazing hits beyond the thesis' 1e-5 tolerance, docs/pbrt.md).
 # and a small mixed scene (examples/pbrt-v3/scenes/mixed.pbrt): what the card
-# cannot answer stays with pbrt's kdtree, the image is kdtree's.
+# cannot answer stays with pbrt's kdtree, the image is kdtree's, in both
+# modes, also with a sampler whose camera rays the batched mode cannot
+# predict.
 # usage: examples/pbrt-v3/test-pbrt.sh BUILD_DIR
 # The dumps stay in BUILD_DIR/pbrt/dumps/{pbrt,pbrt-card}/{bathroom,coffee-splash}.
 set -uo pipefail
@@ -63,12 +69,31 @@ for variant in pbrt-card pbrt; do
     run "$variant $name: render on the in-process card" "$dir/card.log" \
       "$bin/$variant" --nthreads 1 "$dir/card.pbrt"
     grep -h "^fpgray:" "$dir/dump.log" "$dir/card.log" | sed 's/^/  /'
+    if [ "$variant" = pbrt-card ]; then
+      "${gen[@]}" --name batched --image "$dir/batched.pfm" --accel fpgray \
+        --accel-param '"string device" "emu" "string mode" "batched"' 2>> "$dir/variant.log"
+      run "$variant $name: render in batched mode" "$dir/batched.log" \
+        "$bin/$variant" --nthreads 1 "$dir/batched.pbrt"
+      run "$variant $name: batched image identical to kdtree image" "$dir/compare-batched.log" \
+        "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/batched.pfm"
+      # every camera ray (one per pixel sample) traced ahead and used, one
+      # library call per 16x16 tile
+      w=${size%x*} h=${size#*x}
+      want="$((w * h * spp)) camera rays traced ahead in $(( ((w + 15) / 16) * ((h + 15) / 16) )) calls, $((w * h * spp)) of them answered"
+      if grep -q "^fpgray: batched: $want" "$dir/batched.log"; then
+        ok "$variant $name: batched: $want"
+      else
+        bad "$variant $name: batched: want \"$want\", got: $(grep '^fpgray: batched' "$dir/batched.log")"
+      fi
+    fi
 
     if [ "$variant" = pbrt-card ]; then
       run "$variant $name: card image identical to kdtree image" "$dir/compare.log" \
         "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/fpgray.pfm"
       run "$variant $name: every ray bit-exact (intersect, occlusion)" "$dir/check.log" \
         "$tools/pbrt-v3/pbrt-dump-check" --exact --dump "$dump"
+      run "$variant $name: every ray bit-exact, one ray per call" "$dir/check-one.log" \
+        "$tools/pbrt-v3/pbrt-dump-check" --exact --batch 1 --dump "$dump"
     else
       # stock pbrt's float edge functions round t and b0..b2 differently
       # from the card's double ones on many hits: hit points move by ulps,
@@ -98,17 +123,54 @@ done
 # image is that of "kdtree"
 dir=$out/mixed
 mkdir -p "$dir"
-for a in kdtree fpgray; do
-  sed -e "s|\"OUT\"|\"$dir/$a.pfm\"|" -e "s|^# ACCELERATOR|Accelerator \"$a\"|" \
-    "$here/scenes/mixed.pbrt" > "$dir/$a.pbrt"
-  "$bin/pbrt-card" --nthreads 1 "$dir/$a.pbrt" > "$dir/$a.log" 2>&1
-done
+mixed() {  # NAME SAMPLER ACCELERATOR...: render mixed.pbrt with them
+  local name=$1 sampler=$2
+  shift 2
+  sed -e "s|\"OUT\"|\"$dir/$name.pfm\"|" -e "s|^# ACCELERATOR|Accelerator $*|" \
+    -e "s|^Sampler \"halton\"|Sampler \"$sampler\"|" \
+    "$here/scenes/mixed.pbrt" > "$dir/$name.pbrt"
+  "$bin/pbrt-card" --nthreads 1 "$dir/$name.pbrt" > "$dir/$name.log" 2>&1
+}
+mixed kdtree halton '"kdtree"'
+mixed fpgray halton '"fpgray"'
+mixed batched halton '"fpgray" "string mode" "batched"'
 if grep -q "fpgray: 5 primitive(s) stay with pbrt's kdtree (2 alpha-masked triangles, 3 other" \
      "$dir/fpgray.log" &&
    "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/fpgray.pfm" > "$dir/compare.log"; then
   ok "mixed scene: sphere, alpha mask, instances beside the card; image identical to kdtree"
 else
   bad "mixed scene: fallback beside the card (see $dir)"
+fi
+# batched, a global sampler (halton): 64x48 pixels x 4 samples, 4x3 tiles
+if grep -q "^fpgray: batched: 12288 camera rays traced ahead in 12 calls, 12288 of them" \
+     "$dir/batched.log" &&
+   "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/batched.pfm" > "$dir/compare.log"; then
+  ok "mixed scene, batched: every camera ray from a batch; image identical to kdtree"
+else
+  bad "mixed scene, batched (see $dir/batched.log)"
+fi
+# batched, a pixel sampler (stratified): its later pixels depend on what the
+# integrator drew, the predicted rays mostly miss and go one by one: the
+# image is still kdtree's
+mixed kdtree-strat stratified '"kdtree"'
+mixed batched-strat stratified '"fpgray" "string mode" "batched"'
+# (stratified: 4x4 samples per pixel)
+read -r ahead used < <(sed -n 's/^fpgray: batched: \([0-9]*\) camera rays traced ahead in 12 calls, \([0-9]*\) of them.*/\1 \2/p' \
+                         "$dir/batched-strat.log")
+if [ "${ahead:-0}" = 49152 ] && [ "${used:-49152}" -lt 49152 ] &&
+   "$here/compare-images.py" --identical "$dir/kdtree-strat.pfm" "$dir/batched-strat.pfm" \
+     > "$dir/compare.log"; then
+  ok "mixed scene, batched with a stratified sampler: $used of $ahead predicted rays used; image identical to kdtree"
+else
+  bad "mixed scene, batched with a stratified sampler (see $dir/batched-strat.log)"
+fi
+# an unknown mode: one line, exit status non-zero, no image
+mixed bad-mode halton '"fpgray" "string mode" "fast"'
+if [ ! -e "$dir/bad-mode.pfm" ] && grep -q '^fpgray: unknown "string mode" "fast"' "$dir/bad-mode.log" &&
+   ! "$bin/pbrt-card" --nthreads 1 "$dir/bad-mode.pbrt" > /dev/null 2>&1; then
+  ok "an unknown \"string mode\": one-line error, exit status non-zero, no image"
+else
+  bad "an unknown \"string mode\" (see $dir/bad-mode.log)"
 fi
 
 # a dump that cannot be written stops pbrt with one line, before rendering

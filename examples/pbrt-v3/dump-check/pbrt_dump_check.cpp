@@ -6,6 +6,7 @@
 // card's) any difference fails; without it (stock pbrt) differences are
 // counted by kind, and each must be explained by the one known cause: pbrt's
 // float edge functions against the card's double ones.
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -24,7 +25,7 @@ using namespace fpgex;
 namespace {
 
 const char kUsage[] =
-    "usage: pbrt-dump-check --dump DIR [--exact] [--device NAME] [--show N]\n"
+    "usage: pbrt-dump-check --dump DIR [--exact] [--device NAME] [--batch N] [--show N]\n"
     "Replay DIR/intersect.rays and DIR/occlusion.rays of a pbrt-fpgray dump on\n"
     "the card against DIR/mesh.bin and compare with pbrt's results to the bit.\n\n"
     "  --dump DIR     the dump (mesh.bin, intersect.rays, occlusion.rays, and\n"
@@ -32,6 +33,9 @@ const char kUsage[] =
     "                 scene compiler's)\n"
     "  --exact        fail on any difference (dumps of pbrt-card)\n"
     "  --device NAME  emu (default), /dev/fpgray0, ...\n"
+    "  --batch N      rays per library call: 1 is Accelerator \"fpgray\"'s one-ray\n"
+    "                 mode, 256 a tile of its batched mode (default: all rays of\n"
+    "                 a file in one call)\n"
     "  --show N       print the first N differing rays that the float/double\n"
     "                 edge functions do not explain (default 5)\n"
     "Prints one summary line per ray file; exit 1 on a failed check (--exact:\n"
@@ -43,6 +47,21 @@ uint32_t bits(float f)
     uint32_t u;
     std::memcpy(&u, &f, 4);
     return u;
+}
+
+// The rays in calls of `batch` rays each (0: one call), as an accelerator
+// in that mode would ask: the answers may not depend on it.
+void trace(fpgray::Device &dev, const fpgray::Scene &scene, const std::vector<fpgray::Ray> &rays,
+           fpgray::Hit *hits, uint8_t *occ, size_t batch)
+{
+    const size_t step = batch ? batch : std::max<size_t>(rays.size(), 1);
+    for (size_t at = 0; at < rays.size(); at += step) {
+        const size_t n = std::min(step, rays.size() - at);
+        if (hits)
+            dev.intersect(scene, rays.data() + at, hits + at, n);
+        else
+            dev.occluded(scene, rays.data() + at, occ + at, n);
+    }
 }
 
 fpgray::Ray ray_of(const DumpRecord &r)
@@ -137,14 +156,14 @@ void show(const char *what, size_t i, const DumpRecord &r, const fpgray::Hit &h)
 }
 
 Counts check_intersect(fpgray::Device &dev, const fpgray::Scene &scene, const RayFile &f,
-                       const fpgray::Mesh &mesh, size_t nshow)
+                       const fpgray::Mesh &mesh, size_t batch, size_t nshow)
 {
     std::vector<fpgray::Ray> rays;
     rays.reserve(f.records.size());
     for (const auto &r : f.records)
         rays.push_back(ray_of(r));
     std::vector<fpgray::Hit> hits(rays.size());
-    dev.intersect(scene, rays.data(), hits.data(), rays.size());
+    trace(dev, scene, rays, hits.data(), nullptr, batch);
     Counts c;
     c.rays = rays.size();
     size_t shown = 0;
@@ -189,7 +208,7 @@ Counts check_intersect(fpgray::Device &dev, const fpgray::Scene &scene, const Ra
 
 // occlusion.rays: primID 0 = occluded, 0xffffffff = not (docs/pbrt.md)
 Counts check_occlusion(fpgray::Device &dev, const fpgray::Scene &scene, const RayFile &f,
-                       size_t nshow)
+                       size_t batch, size_t nshow)
 {
     std::vector<fpgray::Ray> rays;
     for (const auto &r : f.records)
@@ -198,7 +217,7 @@ Counts check_occlusion(fpgray::Device &dev, const fpgray::Scene &scene, const Ra
     Counts c0;
     if (rays.empty())
         return c0;
-    dev.occluded(scene, rays.data(), occ.data(), rays.size());
+    trace(dev, scene, rays, nullptr, occ.data(), batch);
     Counts c;
     c.rays = rays.size();
     size_t shown = 0;
@@ -270,7 +289,7 @@ int main(int argc, char **argv)
     Cli cli(argc, argv, "pbrt-dump-check", kUsage, 2);
     std::string dir, device = "emu";
     bool exact = false;
-    size_t nshow = 5;
+    size_t nshow = 5, batch = 0;
     while (cli.next()) {
         if (cli.is("--dump"))
             dir = cli.value();
@@ -278,7 +297,13 @@ int main(int argc, char **argv)
             exact = true;
         else if (cli.is("--device"))
             device = cli.value();
-        else if (cli.is("--show"))
+        else if (cli.is("--batch")) {
+            char *end = nullptr;
+            const char *v = cli.value();
+            batch = size_t(std::strtoul(v, &end, 10));
+            if (!*v || *end || batch == 0)
+                cli.die(std::string("--batch needs a number of rays >= 1, not '") + v + "'");
+        } else if (cli.is("--show"))
             nshow = size_t(std::strtoul(cli.value(), nullptr, 10));
         else
             cli.unknown();
@@ -296,13 +321,15 @@ int main(int argc, char **argv)
         const fpgray::Scene scene = dev.upload(mesh);
         // the tree does not depend on the triangle test: identical for both
         const long tree_diffs = compare_tree(dir + "/kdtree.bin", mesh);
-        const Counts ci = check_intersect(dev, scene, isect, mesh, nshow);
+        const Counts ci = check_intersect(dev, scene, isect, mesh, batch, nshow);
+        if (batch)
+            std::printf("library calls of %zu rays each\n", batch);
         std::printf("intersect %s: %zu rays, %zu hits; differ: %zu (hit/miss %zu, primitive "
                     "%zu, t %zu (max %zu ulps), barycentrics %zu), of them explained by float "
                     "vs double edge functions %zu; card errors %zu\n",
                     dir.c_str(), ci.rays, ci.hits, ci.differing(), ci.hit_miss, ci.prim, ci.t,
                     ci.max_t_ulps, ci.bary, ci.explained, ci.errors);
-        const Counts co = check_occlusion(dev, scene, occl, nshow);
+        const Counts co = check_occlusion(dev, scene, occl, batch, nshow);
         std::printf("occlusion %s: %zu rays, %zu occluded; differ: %zu\n", dir.c_str(), co.rays,
                     co.hits, co.hit_miss);
         // BDPT traces its visibility with Intersect (Tr), so an empty

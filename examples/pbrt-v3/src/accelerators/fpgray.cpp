@@ -8,6 +8,10 @@
 // (other shapes, alpha-masked triangles, instances) stay with a pbrt
 // KdTreeAccel, and the accelerator says so once on stderr.
 //
+// "string mode" "batched": the integrators' hook (FPGRayTraceTileCameraRays)
+// traces a tile's camera rays in one library call before the integrator
+// asks for them one by one; "one-ray" (the default) is the thesis' usage.
+//
 // "string dump" "DIR": pbrt's own KdTreeAccel over the same triangles
 // answers instead, and every ray with its result is recorded in
 // DUMP-FORMAT (shared/scenes/DUMP-FORMAT.md) for fpgray-synthbench and
@@ -28,8 +32,11 @@
 #include <fpgray/fpgray.hpp>
 
 #include "accelerators/kdtreeaccel.h"
+#include "camera.h"
 #include "interaction.h"
 #include "paramset.h"
+#include "sampler.h"
+#include "scene.h"
 #include "shapes/triangle.h"
 
 namespace pbrt {
@@ -120,7 +127,25 @@ fpgray::Ray CardRay(const Ray &ray) {
     return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
 }
 
+// the same ray to the bit (origin, direction, extent): the same answer
+bool SameRay(const fpgray::Ray &a, const fpgray::Ray &b) {
+    return std::memcmp(a.org, b.org, sizeof a.org) == 0 &&
+           std::memcmp(a.dir, b.dir, sizeof a.dir) == 0 &&
+           std::memcmp(&a.tmax, &b.tmax, sizeof a.tmax) == 0;
+}
+
 class FPGRayAccel;
+
+// Batched mode: the camera rays of the tile this thread renders, traced
+// ahead, and the next one Intersect expects. Per thread, since pbrt renders
+// one tile per thread at a time.
+struct TracedAhead {
+    const FPGRayAccel *owner = nullptr;
+    std::vector<fpgray::Ray> rays;
+    std::vector<fpgray::Hit> hits;
+    size_t next = 0;
+};
+thread_local TracedAhead traced_ahead;
 // pbrt makes an object instance's aggregate with the scene's accelerator
 // too, before the scene's own (MakeScene comes last): the newest dumping
 // accelerator owns the dump directory, so the dump holds the scene's
@@ -134,6 +159,9 @@ class FPGRayAccel : public Aggregate {
     Bounds3f WorldBound() const { return bounds_; }
     bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool IntersectP(const Ray &ray) const;
+    bool Batched() const { return batched_ && dev_; }
+    // batched mode: trace these ahead for this thread's Intersect calls
+    void TraceAhead(std::vector<fpgray::Ray> &&rays) const;
 
   private:
     bool CardIntersect(const Ray &ray, SurfaceInteraction *isect) const;
@@ -151,11 +179,13 @@ class FPGRayAccel : public Aggregate {
     std::unique_ptr<fpgray::Device> dev_;
     fpgray::Scene scene_;
     std::string dump_dir_;
+    bool batched_ = false;
     mutable RayLog dump_isect_, dump_occl_;
     mutable std::mutex err_mutex_;
     mutable uint32_t errors_seen_ = 0;  // bit per FPG_RAYERR_ code reported
     mutable std::atomic<uint64_t> n_isect_{0}, n_occl_{0}, n_errors_{0};
     mutable std::atomic<uint64_t> n_bary_card_{0}, n_rejected_{0};
+    mutable std::atomic<uint64_t> n_ahead_calls_{0}, n_ahead_rays_{0}, n_ahead_used_{0};
 };
 
 FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
@@ -167,6 +197,15 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     const int maxDepth = ps.FindOneInt("maxdepth", -1);
     const std::string device = ps.FindOneString("device", "");
     dump_dir_ = ps.FindOneString("dump", "");
+    const std::string mode = ps.FindOneString("mode", "one-ray");
+    if (mode != "one-ray" && mode != "batched") {
+        // _exit: exit() would wait for pbrt's worker threads forever
+        fprintf(stderr, "fpgray: unknown \"string mode\" \"%s\": use \"one-ray\" or "
+                        "\"batched\"\n", mode.c_str());
+        fflush(stderr);
+        _exit(1);
+    }
+    batched_ = mode == "batched";
 
     std::vector<std::shared_ptr<Primitive>> rest;
     size_t alpha = 0, other = 0;
@@ -237,9 +276,10 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     }
     const fpgray::BuildStats &st = scene_.stats();
     fprintf(stderr,
-            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s\n",
+            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s; %s\n",
             dev_->info().name.c_str(), dev_->info().backend.c_str(), st.triangles,
-            st.nodes, st.depth, st.build_seconds);
+            st.nodes, st.depth, st.build_seconds,
+            batched_ ? "batched (each tile's camera rays in one call)" : "one ray per call");
 }
 
 FPGRayAccel::~FPGRayAccel() {
@@ -258,6 +298,17 @@ FPGRayAccel::~FPGRayAccel() {
                 (unsigned long long)n_isect_, (unsigned long long)n_occl_,
                 (unsigned long long)n_errors_, (unsigned long long)n_bary_card_,
                 (unsigned long long)n_rejected_);
+    if (dev_ && batched_ && n_ahead_calls_)
+        fprintf(stderr,
+                "fpgray: batched: %llu camera rays traced ahead in %llu calls, %llu of them "
+                "answered an Intersect\n",
+                (unsigned long long)n_ahead_rays_, (unsigned long long)n_ahead_calls_,
+                (unsigned long long)n_ahead_used_);
+    else if (dev_ && batched_)
+        // an object instance's aggregate is never asked for camera rays
+        fprintf(stderr,
+                "fpgray: batched: no rays traced ahead here (an object instance's "
+                "triangles, or an integrator without the hook: sppm, mlt)\n");
 }
 
 void FPGRayAccel::CardError(uint32_t code) const {
@@ -274,7 +325,14 @@ void FPGRayAccel::CardError(uint32_t code) const {
 bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const {
     const fpgray::Ray r = CardRay(ray);
     fpgray::Hit h;
-    dev_->intersect(scene_, &r, &h, 1);
+    TracedAhead &ahead = traced_ahead;
+    if (ahead.owner == this && ahead.next < ahead.rays.size() &&
+        SameRay(ahead.rays[ahead.next], r)) {
+        h = ahead.hits[ahead.next++];
+        ++n_ahead_used_;
+    } else {
+        dev_->intersect(scene_, &r, &h, 1);
+    }
     ++n_isect_;
     if (h.error) CardError(h.error);
     if (!h.hit()) return false;
@@ -318,6 +376,18 @@ bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const
     return hit;
 }
 
+void FPGRayAccel::TraceAhead(std::vector<fpgray::Ray> &&rays) const {
+    TracedAhead &ahead = traced_ahead;
+    ahead.owner = this;
+    ahead.next = 0;
+    ahead.rays = std::move(rays);
+    ahead.hits.resize(ahead.rays.size());
+    if (ahead.rays.empty()) return;
+    dev_->intersect(scene_, ahead.rays.data(), ahead.hits.data(), ahead.rays.size());
+    ++n_ahead_calls_;
+    n_ahead_rays_ += ahead.rays.size();
+}
+
 bool FPGRayAccel::Intersect(const Ray &ray, SurfaceInteraction *isect) const {
     bool hit = false;
     if (!tris_.empty())
@@ -357,6 +427,33 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
 std::shared_ptr<Primitive> CreateFPGRayAccelerator(
     std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps) {
     return std::make_shared<FPGRayAccel>(std::move(prims), ps);
+}
+
+void FPGRayTraceTileCameraRays(const Scene &scene, Sampler &sampler, int seed,
+                               const Camera &camera, const Bounds2i &tile,
+                               const Bounds2i &pixelBounds, bool tracedIfBlack) {
+    const auto *accel = dynamic_cast<const FPGRayAccel *>(scene.GetAggregate());
+    if (!accel || !accel->Batched()) return;
+    // The integrator's own sequence: StartPixel (also outside pixelBounds,
+    // which keeps RNG-based samplers in step), then per sample the camera
+    // sample pFilm (2D), time (1D), pLens (2D) and the ray. A global
+    // sampler (sobol, halton) repeats it exactly; a pixel sampler's later
+    // pixels depend on what the integrator drew before, and those rays
+    // simply find no match.
+    std::unique_ptr<Sampler> ahead = sampler.Clone(seed);
+    std::vector<fpgray::Ray> rays;
+    rays.reserve(size_t(tile.Area()) * size_t(ahead->samplesPerPixel));
+    for (Point2i pixel : tile) {
+        ahead->StartPixel(pixel);
+        if (!InsideExclusive(pixel, pixelBounds)) continue;
+        do {
+            const CameraSample cs = ahead->GetCameraSample(pixel);
+            RayDifferential ray;
+            const Float weight = camera.GenerateRayDifferential(cs, &ray);
+            if (weight > 0 || tracedIfBlack) rays.push_back(CardRay(ray));
+        } while (ahead->StartNextSample());
+    }
+    accel->TraceAhead(std::move(rays));
 }
 
 }  // namespace pbrt

@@ -21,6 +21,21 @@ namespace pbrt {
 std::shared_ptr<Primitive> CreateFPGRayAccelerator(
     std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps);
 
+// The integrators' hook for the batched mode (Accelerator "fpgray" "string
+// mode" "batched", docs/pbrt.md), called at the start of a tile: the
+// tile's camera rays, generated from a clone of the tile's sampler exactly
+// as the integrator will generate them, are traced in one library call, and
+// this thread's Intersect calls then take their answers in order. A ray
+// that is not the next one traced ahead (a bounce ray, or a camera ray a
+// sampler did not repeat) goes to the card alone, so every answer is the
+// one the one-ray mode gives. Does nothing unless the scene's aggregate is
+// an "fpgray" accelerator in batched mode. tracedIfBlack: whether the
+// integrator traces a camera ray whose weight is 0 (BDPT does, the
+// SamplerIntegrator does not).
+void FPGRayTraceTileCameraRays(const Scene &scene, Sampler &sampler, int seed,
+                               const Camera &camera, const Bounds2i &tile,
+                               const Bounds2i &pixelBounds, bool tracedIfBlack);
+
 }  // namespace pbrt
 
 #endif  // PBRT_ACCELERATORS_FPGRAY_H
