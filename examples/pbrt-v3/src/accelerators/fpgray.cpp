@@ -25,6 +25,7 @@
 #include <unistd.h>
 #include <cstring>
 #include <atomic>
+#include <deque>
 #include <fstream>
 #include <mutex>
 #include <unordered_map>
@@ -136,11 +137,26 @@ bool SameRay(const fpgray::Ray &a, const fpgray::Ray &b) {
 
 class FPGRayAccel;
 
+// What one accelerator did on one thread. Plain counters on the hot path:
+// atomics shared by pbrt's threads would bounce one cache line between the
+// cores on every ray. Summed when the accelerator is destroyed.
+struct Counts {
+    uint64_t isect = 0, occl = 0, errors = 0, bary_card = 0, rejected = 0;
+    uint64_t ahead_calls = 0, ahead_rays = 0, ahead_used = 0;
+    void Add(const Counts &o) {
+        isect += o.isect; occl += o.occl; errors += o.errors;
+        bary_card += o.bary_card; rejected += o.rejected;
+        ahead_calls += o.ahead_calls; ahead_rays += o.ahead_rays;
+        ahead_used += o.ahead_used;
+    }
+};
+std::atomic<uint64_t> next_serial{1};
+
 // Batched mode: the camera rays of the tile this thread renders, traced
 // ahead, and the next one Intersect expects. Per thread, since pbrt renders
 // one tile per thread at a time.
 struct TracedAhead {
-    const FPGRayAccel *owner = nullptr;
+    uint64_t owner = 0;  // the accelerator's serial (an address may be reused)
     std::vector<fpgray::Ray> rays;
     std::vector<fpgray::Hit> hits;
     size_t next = 0;
@@ -183,9 +199,12 @@ class FPGRayAccel : public Aggregate {
     mutable RayLog dump_isect_, dump_occl_;
     mutable std::mutex err_mutex_;
     mutable uint32_t errors_seen_ = 0;  // bit per FPG_RAYERR_ code reported
-    mutable std::atomic<uint64_t> n_isect_{0}, n_occl_{0}, n_errors_{0};
-    mutable std::atomic<uint64_t> n_bary_card_{0}, n_rejected_{0};
-    mutable std::atomic<uint64_t> n_ahead_calls_{0}, n_ahead_rays_{0}, n_ahead_used_{0};
+    // this thread's counts (found by serial: an address can be reused by
+    // the next accelerator, a serial is not)
+    Counts &MyCounts() const;
+    const uint64_t serial_ = next_serial++;
+    mutable std::mutex counts_mutex_;
+    mutable std::deque<Counts> counts_;  // one per thread; stable addresses
 };
 
 FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
@@ -290,20 +309,22 @@ FPGRayAccel::~FPGRayAccel() {
                 ok ? "wrote" : "FAILED to write", dump_isect_.Size(), dump_occl_.Size(),
                 dump_dir_.c_str());
     }
+    Counts n;
+    for (const Counts &c : counts_) n.Add(c);
     if (dev_)
         fprintf(stderr,
                 "fpgray: card answered %llu intersect and %llu occlusion rays; %llu ray "
                 "errors; %llu hits with the card's barycentrics alone; %llu hits "
                 "rejected by pbrt's triangle after the card\n",
-                (unsigned long long)n_isect_, (unsigned long long)n_occl_,
-                (unsigned long long)n_errors_, (unsigned long long)n_bary_card_,
-                (unsigned long long)n_rejected_);
-    if (dev_ && batched_ && n_ahead_calls_)
+                (unsigned long long)n.isect, (unsigned long long)n.occl,
+                (unsigned long long)n.errors, (unsigned long long)n.bary_card,
+                (unsigned long long)n.rejected);
+    if (dev_ && batched_ && n.ahead_calls)
         fprintf(stderr,
                 "fpgray: batched: %llu camera rays traced ahead in %llu calls, %llu of them "
                 "answered an Intersect\n",
-                (unsigned long long)n_ahead_rays_, (unsigned long long)n_ahead_calls_,
-                (unsigned long long)n_ahead_used_);
+                (unsigned long long)n.ahead_rays, (unsigned long long)n.ahead_calls,
+                (unsigned long long)n.ahead_used);
     else if (dev_ && batched_)
         // an object instance's aggregate is never asked for camera rays
         fprintf(stderr,
@@ -311,8 +332,18 @@ FPGRayAccel::~FPGRayAccel() {
                 "triangles, or an integrator without the hook: sppm, mlt)\n");
 }
 
+Counts &FPGRayAccel::MyCounts() const {
+    thread_local std::vector<std::pair<uint64_t, Counts *>> mine;
+    for (const auto &m : mine)
+        if (m.first == serial_) return *m.second;
+    std::lock_guard<std::mutex> lock(counts_mutex_);
+    counts_.emplace_back();
+    mine.emplace_back(serial_, &counts_.back());
+    return counts_.back();
+}
+
 void FPGRayAccel::CardError(uint32_t code) const {
-    ++n_errors_;
+    ++MyCounts().errors;
     std::lock_guard<std::mutex> lock(err_mutex_);
     const uint32_t bit = 1u << (code & 31);
     if (errors_seen_ & bit) return;
@@ -325,15 +356,16 @@ void FPGRayAccel::CardError(uint32_t code) const {
 bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const {
     const fpgray::Ray r = CardRay(ray);
     fpgray::Hit h;
+    Counts &c = MyCounts();
     TracedAhead &ahead = traced_ahead;
-    if (ahead.owner == this && ahead.next < ahead.rays.size() &&
+    if (ahead.owner == serial_ && ahead.next < ahead.rays.size() &&
         SameRay(ahead.rays[ahead.next], r)) {
         h = ahead.hits[ahead.next++];
-        ++n_ahead_used_;
+        ++c.ahead_used;
     } else {
         dev_->intersect(scene_, &r, &h, 1);
     }
-    ++n_isect_;
+    ++c.isect;
     if (h.error) CardError(h.error);
     if (!h.hit()) return false;
     const Triangle *tri = shape_[h.prim_id];
@@ -346,10 +378,10 @@ bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const
         b[0] = 1 - h.u - h.v;
         b[1] = h.u;
         b[2] = h.v;
-        ++n_bary_card_;
+        ++c.bary_card;
     }
     if (!tri->InteractionFromHit(ray, b, isect)) {
-        ++n_rejected_;
+        ++c.rejected;
         return false;
     }
     geo_[h.prim_id]->FinishIntersect(ray, h.t, isect);
@@ -378,14 +410,15 @@ bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const
 
 void FPGRayAccel::TraceAhead(std::vector<fpgray::Ray> &&rays) const {
     TracedAhead &ahead = traced_ahead;
-    ahead.owner = this;
+    ahead.owner = serial_;
     ahead.next = 0;
     ahead.rays = std::move(rays);
     ahead.hits.resize(ahead.rays.size());
     if (ahead.rays.empty()) return;
     dev_->intersect(scene_, ahead.rays.data(), ahead.hits.data(), ahead.rays.size());
-    ++n_ahead_calls_;
-    n_ahead_rays_ += ahead.rays.size();
+    Counts &c = MyCounts();
+    ++c.ahead_calls;
+    c.ahead_rays += ahead.rays.size();
 }
 
 bool FPGRayAccel::Intersect(const Ray &ray, SurfaceInteraction *isect) const {
@@ -414,7 +447,7 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
             const fpgray::Ray r = CardRay(ray);
             uint8_t o = 0;
             dev_->occluded(scene_, &r, &o, 1);
-            ++n_occl_;
+            ++MyCounts().occl;
             occluded = o != 0;
         }
         if (occluded) return true;
