@@ -24,4 +24,4 @@ bench-pbrt: pbrt
 
 bench: bench-pbrt
 
-TEST_STAGES += test-pbrt
+TEST_STAGES += test-pbrt test-pbrt-guest
