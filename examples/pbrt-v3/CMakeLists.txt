@@ -7,10 +7,10 @@ set_target_properties(pbrt-dump-check PROPERTIES
 
 if(FPGRAY_BUILD_TESTS)
   # a missing dump is a one-line error with exit status 2, and so is a
-  # missing option; nothing is half-checked
+  # missing option or a --batch that is not a count; nothing is half-checked
   add_test(NAME pbrt_dump_check_rejects_bad_input
     COMMAND ${CMAKE_COMMAND} -E env sh -c
-      "$<TARGET_FILE:pbrt-dump-check> --dump /nonexistent 2> err.txt; test $? = 2 && grep -q 'cannot open' err.txt && ! $<TARGET_FILE:pbrt-dump-check> 2>/dev/null && ! $<TARGET_FILE:pbrt-dump-check> --bogus 2>/dev/null")
+      "$<TARGET_FILE:pbrt-dump-check> --dump /nonexistent 2> err.txt; test $? = 2 && grep -q 'cannot open' err.txt && ! $<TARGET_FILE:pbrt-dump-check> 2>/dev/null && ! $<TARGET_FILE:pbrt-dump-check> --bogus 2>/dev/null && for b in 0 x 4k; do $<TARGET_FILE:pbrt-dump-check> --dump /nonexistent --batch $b 2> err.txt; test $? = 2 && grep -q 'batch needs a number of rays' err.txt || exit 1; done")
   # the scene variants: settings and accelerator set, the missing files of
   # shared/scenes/pbrt-v3 swapped (and said), the originals untouched
   set(variant ${CMAKE_CURRENT_BINARY_DIR}/test-variant)
