@@ -5,15 +5,20 @@
 # scenes at the thesis' settings, 1 and 2 threads; then the library's
 # per-call overhead of the one-ray path from fpgray-synthbench on pbrt's own
 # rays (batch 1 against batch 65536).
-# The render time is pbrt's own "Rendering" progress time (scene loading
-# and the tree builds excluded; 0.1 s resolution), best of RUNS (default 3),
-# the three accelerators taking turns within each run so that a change of
-# the machine's load hits them alike; the pixel samples are the thesis'
-# times SPP_SCALE (default 4) so that the renders last seconds.
+# Two times per render, both without scene loading and tree builds: the
+# wall time of pbrt's "Rendering" progress bar (0.1 s resolution), and the
+# CPU time pbrt's own profiler (SIGPROF, CPU time of every thread) puts in
+# "Integrator::Render()", the card model's traversal included (it runs in
+# the calling thread). On a machine loaded by other work the wall time
+# mostly measures the load; the CPU time much less, so at 1 thread it is the
+# headline. Best of RUNS (default 3), the three accelerators taking turns
+# within each run so that a change of the machine's load hits them alike;
+# the pixel samples are the thesis' times SPP_SCALE (default 4) so that the
+# renders last seconds.
 # Rows of make bench's summary (scripts/bench-row.sh, group pbrt): render
-# time in s of each "fpgray" mode with "kdtree" as the baseline (ratio =
-# fpgray time / kdtree time: 1.25 is 0.8x kdtree's speed), and the per-call
-# overhead in us.
+# wall and CPU time in s of each "fpgray" mode with "kdtree" as the
+# baseline (ratio = fpgray time / kdtree time: 1.25 is 0.8x kdtree's
+# speed), and the per-call overhead in us.
 # usage: examples/pbrt-v3/bench-pbrt.sh BUILD_DIR
 set -euo pipefail
 
@@ -33,18 +38,22 @@ mkdir -p "$out"
 rm -f "$bench/rows/pbrt.csv"
 row() { "$repo/scripts/bench-row.sh" "$bench" pbrt pbrt-v3 "$@"; }
 
-render_seconds() {  # FILE THREADS: one run's "Rendering" time
-  local s
-  s=$("$pbrt" --nthreads "$2" "$1" 2>/dev/null | tr '\r' '\n' |
-      sed -n 's/^Rendering: .*(\([0-9.]*\)s).*/\1/p' | tail -n 1)
-  [ -n "$s" ] || { echo "bench-pbrt: no render time from $1" >&2; exit 1; }
-  echo "$s"
+render_seconds() {  # FILE THREADS: one run's "WALL CPU" render seconds
+  local log=${1%.pbrt}.log wall cpu
+  "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1 || { tail -n 5 "$log" >&2; exit 1; }
+  wall=$(tr '\r' '\n' < "$log" | sed -n 's/^Rendering: .*(\([0-9.]*\)s).*/\1/p' | tail -n 1)
+  # the profile's first (hierarchical) "Integrator::Render()" line: (h:mm:ss.ss)
+  cpu=$(sed -n 's/^    Integrator::Render() .*( *\([0-9]*\):\([0-9]*\):\([0-9.]*\))$/\1 \2 \3/p' "$log" |
+        head -n 1 | awk '{ print $1 * 3600 + $2 * 60 + $3 }')
+  [ -n "$wall" ] && [ -n "$cpu" ] || { echo "bench-pbrt: no render time in $log" >&2; exit 1; }
+  echo "$wall $cpu"
 }
 min() { awk -v a="$1" -v b="$2" 'BEGIN { print (b == "" || a < b) ? a : b }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 
 echo "bench-pbrt: load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores"
-printf '%-14s %7s %9s %9s %9s %16s %16s\n' scene threads "kdtree s" "one-ray s" "batched s" \
+echo "render time in s, wall / CPU (pbrt's profiler); speed = kdtree's time / fpgray's"
+printf '%-14s %7s %13s %13s %13s %15s %15s\n' scene threads kdtree one-ray batched \
   "one-ray speed" "batched speed"
 for s in "${scene_list[@]}"; do
   read -r name main size spp integ <<< "$s"
@@ -59,20 +68,26 @@ for s in "${scene_list[@]}"; do
   "${gen[@]}" --name batched --image "$dir/batched.pfm" --accel fpgray \
     --accel-param '"string device" "emu" "string mode" "batched"' 2> /dev/null
   for threads in 1 2; do
-    declare -A best=()
+    declare -A wall=() cpu=()
     for _ in $(seq "$runs"); do
       for a in "${accels[@]}"; do
-        best[$a]=$(min "$(render_seconds "$dir/$a.pbrt" "$threads")" "${best[$a]:-}")
+        read -r w c < <(render_seconds "$dir/$a.pbrt" "$threads")
+        wall[$a]=$(min "$w" "${wall[$a]:-}")
+        cpu[$a]=$(min "$c" "${cpu[$a]:-}")
       done
     done
-    kd=${best[kdtree]} one=${best[one-ray]} bat=${best[batched]}
     # speed: kdtree time / fpgray time (1.0 = as fast as pbrt's kdtree)
-    printf '%-14s %7s %9s %9s %9s %15sx %15sx\n' "$name" "$threads" "$kd" "$one" "$bat" \
-      "$(ratio "$kd" "$one")" "$(ratio "$kd" "$bat")"
+    printf '%-14s %7s %13s %13s %13s %15s %15s\n' "$name" "$threads" \
+      "${wall[kdtree]} / ${cpu[kdtree]}" "${wall[one-ray]} / ${cpu[one-ray]}" \
+      "${wall[batched]} / ${cpu[batched]}" \
+      "$(ratio "${wall[kdtree]}" "${wall[one-ray]}")x / $(ratio "${cpu[kdtree]}" "${cpu[one-ray]}")x" \
+      "$(ratio "${wall[kdtree]}" "${wall[batched]}")x / $(ratio "${cpu[kdtree]}" "${cpu[batched]}")x"
     case_="$name ${size} $((spp * spp_scale))spp ${threads}thr"
-    row "$case_" "render time fpgray one-ray" "$one" s "pbrt kdtree" "$kd"
-    row "$case_" "render time fpgray batched" "$bat" s "pbrt kdtree" "$kd"
-    unset best
+    for m in one-ray batched; do
+      row "$case_" "render wall time fpgray $m" "${wall[$m]}" s "pbrt kdtree" "${wall[kdtree]}"
+      row "$case_" "render CPU time fpgray $m" "${cpu[$m]}" s "pbrt kdtree" "${cpu[kdtree]}"
+    done
+    unset wall cpu
   done
 done
 
