@@ -7,14 +7,16 @@
 # rays (batch 1 against batch 65536).
 # Two times per render, both without scene loading and tree builds: the
 # wall time of pbrt's "Rendering" progress bar (0.1 s resolution), and the
-# CPU time pbrt's own profiler (SIGPROF, CPU time of every thread) puts in
-# "Integrator::Render()", the card model's traversal included (it runs in
-# the calling thread). On a machine loaded by other work the wall time
-# mostly measures the load; the CPU time much less, so at 1 thread it is the
-# headline. Best of RUNS (default 3), the three accelerators taking turns
+# render's CPU time: the process' user + system time times the share of
+# pbrt's own profiler samples (SIGPROF, which ticks with CPU time) that fall
+# in "Integrator::Render()", the card model's traversal included (it runs
+# in the calling thread). (The profiler's printed times are that share of
+# the wall time, not CPU time.) On a machine loaded by other work the wall
+# time mostly measures the load; the CPU time much less, so at 1 thread it
+# is the headline. Best of RUNS (default 3), the three accelerators taking turns
 # within each run so that a change of the machine's load hits them alike;
 # the pixel samples are the thesis' times SPP_SCALE (default 4) so that the
-# renders last seconds.
+# renders last seconds; THREADS (default "1 2") the thread counts.
 # Rows of make bench's summary (scripts/bench-row.sh, group pbrt): render
 # wall and CPU time in s of each "fpgray" mode with "kdtree" as the
 # baseline (ratio = fpgray time / kdtree time: 1.25 is 0.8x kdtree's
@@ -31,6 +33,7 @@ out=$build/pbrt/bench
 bench=$build/bench
 runs=${RUNS:-3}
 spp_scale=${SPP_SCALE:-4}
+threads_list=${THREADS:-1 2}
 scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 -"
             "coffee-splash coffee-splash/splash.pbrt 100x80 2 path")
 accels=(kdtree one-ray batched)
@@ -40,11 +43,13 @@ row() { "$repo/scripts/bench-row.sh" "$bench" pbrt pbrt-v3 "$@"; }
 
 render_seconds() {  # FILE THREADS: one run's "WALL CPU" render seconds
   local log=${1%.pbrt}.log wall cpu
-  "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1 || { tail -n 5 "$log" >&2; exit 1; }
+  local TIMEFORMAT='%U %S' usr_sys
+  usr_sys=$( { time "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1; } 2>&1 ) ||
+    { tail -n 5 "$log" >&2; exit 1; }
   wall=$(tr '\r' '\n' < "$log" | sed -n 's/^Rendering: .*(\([0-9.]*\)s).*/\1/p' | tail -n 1)
-  # the profile's first (hierarchical) "Integrator::Render()" line: (h:mm:ss.ss)
-  cpu=$(sed -n 's/^    Integrator::Render() .*( *\([0-9]*\):\([0-9]*\):\([0-9.]*\))$/\1 \2 \3/p' "$log" |
-        head -n 1 | awk '{ print $1 * 3600 + $2 * 60 + $3 }')
+  # the profile's first (hierarchical) "Integrator::Render()" line: its share
+  cpu=$(sed -n 's/^    Integrator::Render()  *\([0-9.]*\)% .*/\1/p' "$log" | head -n 1 |
+        awk -v t="$usr_sys" '{ split(t, a, " "); printf "%.2f", $1 / 100 * (a[1] + a[2]) }')
   [ -n "$wall" ] && [ -n "$cpu" ] || { echo "bench-pbrt: no render time in $log" >&2; exit 1; }
   echo "$wall $cpu"
 }
@@ -67,7 +72,7 @@ for s in "${scene_list[@]}"; do
     --accel-param '"string device" "emu"' 2> /dev/null
   "${gen[@]}" --name batched --image "$dir/batched.pfm" --accel fpgray \
     --accel-param '"string device" "emu" "string mode" "batched"' 2> /dev/null
-  for threads in 1 2; do
+  for threads in $threads_list; do
     declare -A wall=() cpu=()
     for _ in $(seq "$runs"); do
       for a in "${accels[@]}"; do
