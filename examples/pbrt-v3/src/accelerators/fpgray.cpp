@@ -8,6 +8,10 @@
 // (other shapes, alpha-masked triangles, instances) stay with a pbrt
 // KdTreeAccel, and the accelerator says so once on stderr.
 //
+// "string mode" "batched": the integrators' hook (FPGRayTraceTileCameraRays)
+// traces a tile's camera rays in one library call before the integrator
+// asks for them one by one; "one-ray" (the default) is the thesis' usage.
+//
 // "string dump" "DIR": pbrt's own KdTreeAccel over the same triangles
 // answers instead, and every ray with its result is recorded in
 // DUMP-FORMAT (shared/scenes/DUMP-FORMAT.md) for fpgray-synthbench and
@@ -21,6 +25,7 @@
 #include <unistd.h>
 #include <cstring>
 #include <atomic>
+#include <deque>
 #include <fstream>
 #include <mutex>
 #include <unordered_map>
@@ -28,8 +33,11 @@
 #include <fpgray/fpgray.hpp>
 
 #include "accelerators/kdtreeaccel.h"
+#include "camera.h"
 #include "interaction.h"
 #include "paramset.h"
+#include "sampler.h"
+#include "scene.h"
 #include "shapes/triangle.h"
 
 namespace pbrt {
@@ -120,7 +128,40 @@ fpgray::Ray CardRay(const Ray &ray) {
     return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
 }
 
+// the same ray to the bit (origin, direction, extent): the same answer
+bool SameRay(const fpgray::Ray &a, const fpgray::Ray &b) {
+    return std::memcmp(a.org, b.org, sizeof a.org) == 0 &&
+           std::memcmp(a.dir, b.dir, sizeof a.dir) == 0 &&
+           std::memcmp(&a.tmax, &b.tmax, sizeof a.tmax) == 0;
+}
+
 class FPGRayAccel;
+
+// What one accelerator did on one thread. Plain counters on the hot path:
+// atomics shared by pbrt's threads would bounce one cache line between the
+// cores on every ray. Summed when the accelerator is destroyed.
+struct Counts {
+    uint64_t isect = 0, occl = 0, errors = 0, bary_card = 0, rejected = 0;
+    uint64_t ahead_calls = 0, ahead_rays = 0, ahead_used = 0;
+    void Add(const Counts &o) {
+        isect += o.isect; occl += o.occl; errors += o.errors;
+        bary_card += o.bary_card; rejected += o.rejected;
+        ahead_calls += o.ahead_calls; ahead_rays += o.ahead_rays;
+        ahead_used += o.ahead_used;
+    }
+};
+std::atomic<uint64_t> next_serial{1};
+
+// Batched mode: the camera rays of the tile this thread renders, traced
+// ahead, and the next one Intersect expects. Per thread, since pbrt renders
+// one tile per thread at a time.
+struct TracedAhead {
+    uint64_t owner = 0;  // the accelerator's serial (an address may be reused)
+    std::vector<fpgray::Ray> rays;
+    std::vector<fpgray::Hit> hits;
+    size_t next = 0;
+};
+thread_local TracedAhead traced_ahead;
 // pbrt makes an object instance's aggregate with the scene's accelerator
 // too, before the scene's own (MakeScene comes last): the newest dumping
 // accelerator owns the dump directory, so the dump holds the scene's
@@ -134,6 +175,9 @@ class FPGRayAccel : public Aggregate {
     Bounds3f WorldBound() const { return bounds_; }
     bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool IntersectP(const Ray &ray) const;
+    bool Batched() const { return batched_ && dev_; }
+    // batched mode: trace these ahead for this thread's Intersect calls
+    void TraceAhead(std::vector<fpgray::Ray> &&rays) const;
 
   private:
     bool CardIntersect(const Ray &ray, SurfaceInteraction *isect) const;
@@ -151,11 +195,16 @@ class FPGRayAccel : public Aggregate {
     std::unique_ptr<fpgray::Device> dev_;
     fpgray::Scene scene_;
     std::string dump_dir_;
+    bool batched_ = false;
     mutable RayLog dump_isect_, dump_occl_;
     mutable std::mutex err_mutex_;
     mutable uint32_t errors_seen_ = 0;  // bit per FPG_RAYERR_ code reported
-    mutable std::atomic<uint64_t> n_isect_{0}, n_occl_{0}, n_errors_{0};
-    mutable std::atomic<uint64_t> n_bary_card_{0}, n_rejected_{0};
+    // this thread's counts (found by serial: an address can be reused by
+    // the next accelerator, a serial is not)
+    Counts &MyCounts() const;
+    const uint64_t serial_ = next_serial++;
+    mutable std::mutex counts_mutex_;
+    mutable std::deque<Counts> counts_;  // one per thread; stable addresses
 };
 
 FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
@@ -167,6 +216,15 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     const int maxDepth = ps.FindOneInt("maxdepth", -1);
     const std::string device = ps.FindOneString("device", "");
     dump_dir_ = ps.FindOneString("dump", "");
+    const std::string mode = ps.FindOneString("mode", "one-ray");
+    if (mode != "one-ray" && mode != "batched") {
+        // _exit: exit() would wait for pbrt's worker threads forever
+        fprintf(stderr, "fpgray: unknown \"string mode\" \"%s\": use \"one-ray\" or "
+                        "\"batched\"\n", mode.c_str());
+        fflush(stderr);
+        _exit(1);
+    }
+    batched_ = mode == "batched";
 
     std::vector<std::shared_ptr<Primitive>> rest;
     size_t alpha = 0, other = 0;
@@ -237,9 +295,10 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     }
     const fpgray::BuildStats &st = scene_.stats();
     fprintf(stderr,
-            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s\n",
+            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s; %s\n",
             dev_->info().name.c_str(), dev_->info().backend.c_str(), st.triangles,
-            st.nodes, st.depth, st.build_seconds);
+            st.nodes, st.depth, st.build_seconds,
+            batched_ ? "batched (each tile's camera rays in one call)" : "one ray per call");
 }
 
 FPGRayAccel::~FPGRayAccel() {
@@ -250,18 +309,41 @@ FPGRayAccel::~FPGRayAccel() {
                 ok ? "wrote" : "FAILED to write", dump_isect_.Size(), dump_occl_.Size(),
                 dump_dir_.c_str());
     }
+    Counts n;
+    for (const Counts &c : counts_) n.Add(c);
     if (dev_)
         fprintf(stderr,
                 "fpgray: card answered %llu intersect and %llu occlusion rays; %llu ray "
                 "errors; %llu hits with the card's barycentrics alone; %llu hits "
                 "rejected by pbrt's triangle after the card\n",
-                (unsigned long long)n_isect_, (unsigned long long)n_occl_,
-                (unsigned long long)n_errors_, (unsigned long long)n_bary_card_,
-                (unsigned long long)n_rejected_);
+                (unsigned long long)n.isect, (unsigned long long)n.occl,
+                (unsigned long long)n.errors, (unsigned long long)n.bary_card,
+                (unsigned long long)n.rejected);
+    if (dev_ && batched_ && n.ahead_calls)
+        fprintf(stderr,
+                "fpgray: batched: %llu camera rays traced ahead in %llu calls, %llu of them "
+                "answered an Intersect\n",
+                (unsigned long long)n.ahead_rays, (unsigned long long)n.ahead_calls,
+                (unsigned long long)n.ahead_used);
+    else if (dev_ && batched_)
+        // an object instance's aggregate is never asked for camera rays
+        fprintf(stderr,
+                "fpgray: batched: no rays traced ahead here (an object instance's "
+                "triangles, or an integrator without the hook: sppm, mlt)\n");
+}
+
+Counts &FPGRayAccel::MyCounts() const {
+    thread_local std::vector<std::pair<uint64_t, Counts *>> mine;
+    for (const auto &m : mine)
+        if (m.first == serial_) return *m.second;
+    std::lock_guard<std::mutex> lock(counts_mutex_);
+    counts_.emplace_back();
+    mine.emplace_back(serial_, &counts_.back());
+    return counts_.back();
 }
 
 void FPGRayAccel::CardError(uint32_t code) const {
-    ++n_errors_;
+    ++MyCounts().errors;
     std::lock_guard<std::mutex> lock(err_mutex_);
     const uint32_t bit = 1u << (code & 31);
     if (errors_seen_ & bit) return;
@@ -274,8 +356,16 @@ void FPGRayAccel::CardError(uint32_t code) const {
 bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const {
     const fpgray::Ray r = CardRay(ray);
     fpgray::Hit h;
-    dev_->intersect(scene_, &r, &h, 1);
-    ++n_isect_;
+    Counts &c = MyCounts();
+    TracedAhead &ahead = traced_ahead;
+    if (ahead.owner == serial_ && ahead.next < ahead.rays.size() &&
+        SameRay(ahead.rays[ahead.next], r)) {
+        h = ahead.hits[ahead.next++];
+        ++c.ahead_used;
+    } else {
+        dev_->intersect(scene_, &r, &h, 1);
+    }
+    ++c.isect;
     if (h.error) CardError(h.error);
     if (!h.hit()) return false;
     const Triangle *tri = shape_[h.prim_id];
@@ -288,10 +378,10 @@ bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const
         b[0] = 1 - h.u - h.v;
         b[1] = h.u;
         b[2] = h.v;
-        ++n_bary_card_;
+        ++c.bary_card;
     }
     if (!tri->InteractionFromHit(ray, b, isect)) {
-        ++n_rejected_;
+        ++c.rejected;
         return false;
     }
     geo_[h.prim_id]->FinishIntersect(ray, h.t, isect);
@@ -316,6 +406,19 @@ bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const
     }
     if (!dump_dir_.empty() && dump_owner == this) dump_isect_.Add(rec);
     return hit;
+}
+
+void FPGRayAccel::TraceAhead(std::vector<fpgray::Ray> &&rays) const {
+    TracedAhead &ahead = traced_ahead;
+    ahead.owner = serial_;
+    ahead.next = 0;
+    ahead.rays = std::move(rays);
+    ahead.hits.resize(ahead.rays.size());
+    if (ahead.rays.empty()) return;
+    dev_->intersect(scene_, ahead.rays.data(), ahead.hits.data(), ahead.rays.size());
+    Counts &c = MyCounts();
+    ++c.ahead_calls;
+    c.ahead_rays += ahead.rays.size();
 }
 
 bool FPGRayAccel::Intersect(const Ray &ray, SurfaceInteraction *isect) const {
@@ -344,7 +447,7 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
             const fpgray::Ray r = CardRay(ray);
             uint8_t o = 0;
             dev_->occluded(scene_, &r, &o, 1);
-            ++n_occl_;
+            ++MyCounts().occl;
             occluded = o != 0;
         }
         if (occluded) return true;
@@ -357,6 +460,33 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
 std::shared_ptr<Primitive> CreateFPGRayAccelerator(
     std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps) {
     return std::make_shared<FPGRayAccel>(std::move(prims), ps);
+}
+
+void FPGRayTraceTileCameraRays(const Scene &scene, Sampler &sampler, int seed,
+                               const Camera &camera, const Bounds2i &tile,
+                               const Bounds2i &pixelBounds, bool tracedIfBlack) {
+    const auto *accel = dynamic_cast<const FPGRayAccel *>(scene.GetAggregate());
+    if (!accel || !accel->Batched()) return;
+    // The integrator's own sequence: StartPixel (also outside pixelBounds,
+    // which keeps RNG-based samplers in step), then per sample the camera
+    // sample pFilm (2D), time (1D), pLens (2D) and the ray. A global
+    // sampler (sobol, halton) repeats it exactly; a pixel sampler's later
+    // pixels depend on what the integrator drew before, and those rays
+    // simply find no match.
+    std::unique_ptr<Sampler> ahead = sampler.Clone(seed);
+    std::vector<fpgray::Ray> rays;
+    rays.reserve(size_t(tile.Area()) * size_t(ahead->samplesPerPixel));
+    for (Point2i pixel : tile) {
+        ahead->StartPixel(pixel);
+        if (!InsideExclusive(pixel, pixelBounds)) continue;
+        do {
+            const CameraSample cs = ahead->GetCameraSample(pixel);
+            RayDifferential ray;
+            const Float weight = camera.GenerateRayDifferential(cs, &ray);
+            if (weight > 0 || tracedIfBlack) rays.push_back(CardRay(ray));
+        } while (ahead->StartNextSample());
+    }
+    accel->TraceAhead(std::move(rays));
 }
 
 }  // namespace pbrt
