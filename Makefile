@@ -28,7 +28,7 @@ $(ASAN)/build.ninja: | deps
 	      -DFPGRAY_SANITIZE=ON -DFPGRAY_BUILD_EXAMPLES=OFF $(CMAKE_FLAGS)
 
 test-asan: deps $(ASAN)/build.ninja
-	cmake --build $(ASAN) -j $(JOBS) --target test_core
+	cmake --build $(ASAN) -j $(JOBS) --target test_core test_kd_fast
 	cd $(ASAN) && ctest -L core --output-on-failure -j $(JOBS)
 
 test-host: build

@@ -27,6 +27,12 @@ add_executable(test_core
 target_link_libraries(test_core PRIVATE fpgray_test_support GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+# the fast kdintersect against the reference path, on the library's SAH
+# trees of every mesh (so it links the library's scene compiler)
+add_executable(test_kd_fast core/test_kd_fast.cpp)
+target_link_libraries(test_kd_fast PRIVATE fpgray fpgray_test_support GTest::gtest_main)
+gtest_discover_tests(test_kd_fast DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/api/CMakeLists.txt")
   add_subdirectory(api)
 endif()

@@ -7,6 +7,8 @@ add_library(fpgray_core_obj OBJECT
   functions.c
   geometry.c
   kdintersect.c
+  kd_fast.c
+  kd_host_scene.c
   timing_cache.c
   timing_design.c
   timing_model.c

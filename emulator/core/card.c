@@ -10,6 +10,8 @@
 
 #include "functions.h"
 #include "kdintersect.h"
+#include "kd_fast.h"
+#include "kd_host_scene.h"
 #include "workers.h"
 #include "card_timing.h"
 
@@ -82,6 +84,7 @@ struct fpg_card {
 	/* scene slots */
 	struct fpg_scene scenes[FPG_SCENE_SLOTS];
 	uint32_t cur_slot;
+	struct fpg_hs_cache hs;    /* their host-side copies (kd_fast.h) */
 
 	/* output buffer: a ring of result blocks written at their place in
 	 * request order (resorting), read from head in order */
@@ -155,6 +158,7 @@ void fpg_card_config_default(struct fpg_card_config *cfg)
 	cfg->wdt_timeout_ms = FPG_WDT_TIMEOUT_MS_DEFAULT;
 	cfg->threads = 1;
 	cfg->design[0] = 0;
+	cfg->kd_path = FPG_KD_PATH_FAST;
 }
 
 struct fpg_card *fpg_card_new(const struct fpg_card_config *cfg,
@@ -165,12 +169,14 @@ struct fpg_card *fpg_card_new(const struct fpg_card_config *cfg,
 	if (cfg->ram_lines < 2 || cfg->ram_lines > (1ull << 32) ||
 	    cfg->outbuf_blocks < 16 || cfg->outbuf_blocks > (1u << 24) ||
 	    (cfg->functions & ~FPG_FN_ALL) || cfg->wdt_timeout_ms == 0 ||
-	    cfg->threads < 1 || cfg->threads > 256)
+	    cfg->threads < 1 || cfg->threads > 256 ||
+	    cfg->kd_path > FPG_KD_PATH_REFERENCE)
 		return NULL;
 	c = calloc(1, sizeof(*c));
 	if (!c)
 		return NULL;
 	c->cfg = *cfg;
+	fpg_hsc_init(&c->hs);
 	/* calloc of a large block maps zero pages lazily: an untouched card
 	 * RAM costs nothing */
 	c->ram = calloc(cfg->ram_lines, sizeof(*c->ram));
@@ -203,6 +209,7 @@ void fpg_card_free(struct fpg_card *c)
 	if (!c)
 		return;
 	fpg_ct_free(c->timing);
+	fpg_hsc_clear(&c->hs);
 	fpg_pool_free(c->pool);
 	free(c->wstats);
 	free(c->fl);
@@ -307,17 +314,33 @@ static unsigned out_blocks_of(uint8_t op)
 	return op == FPG_OP_KDINTB ? FPG_KDINTB_OUT : FPG_KDINT_OUT;
 }
 
-/* Intersect one ray in flight and write its result to its place. Runs on
- * worker threads: touches only its own output slots and worker stats. */
+static enum fpg_kd_mode mode_of(const struct in_flight *f)
+{
+	return f->op == FPG_OP_KDOCC ? FPG_KD_ANY : FPG_KD_NEAREST;
+}
+
+/* Write a ray's result to its place. Runs on worker threads: touches only
+ * its own output slots and worker stats. */
+static void put_result(struct fpg_card *c, const struct in_flight *f,
+		       const struct fpg_kd_result *r, struct batch_stats *st)
+{
+	struct fpg_block out[2];
+
+	ray_result_blocks(f, r, out);
+	ob_fill(c, f->seq, out, out_blocks_of(f->op));
+	st->rays++;
+	if (r->error)
+		st->ray_errors++;
+}
+
+/* Intersect one ray in flight on the reference path (traced if the card
+ * is timed) and write its result to its place. */
 static void finish_ray(struct fpg_card *c, const struct in_flight *f,
 		       struct batch_stats *st)
 {
 	struct fpg_ram ram = { c->ram, c->cfg.ram_lines };
 	struct fpg_kd_result r;
-	struct fpg_block out[2];
-
-	enum fpg_kd_mode mode = f->op == FPG_OP_KDOCC ? FPG_KD_ANY :
-							 FPG_KD_NEAREST;
+	enum fpg_kd_mode mode = mode_of(f);
 
 	if (c->timing && c->tm_base >= 0)
 		fpg_kd_intersect_traced(&ram, &c->scenes[f->slot], &f->ray,
@@ -329,21 +352,64 @@ static void finish_ray(struct fpg_card *c, const struct in_flight *f,
 	else
 		fpg_kd_intersect(&ram, &c->scenes[f->slot], &f->ray, mode,
 				 &r);
-	ray_result_blocks(f, &r, out);
-	ob_fill(c, f->seq, out, out_blocks_of(f->op));
-	st->rays++;
-	if (r.error)
-		st->ray_errors++;
+	put_result(c, f, &r, st);
+}
+
+/* The scene copy the fast path may answer f from, or NULL. */
+static const struct fpg_host_scene *fast_scene(const struct fpg_card *c,
+					       const struct in_flight *f)
+{
+	if (c->timing || c->cfg.kd_path != FPG_KD_PATH_FAST)
+		return NULL;
+	return c->hs.slot[f->slot];
+}
+
+/* Make the scene copies the rays fl[0..n) need, before workers use them. */
+static void prepare_fast(struct fpg_card *c, const struct in_flight *fl,
+			 size_t n)
+{
+	struct fpg_ram ram = { c->ram, c->cfg.ram_lines };
+	uint32_t mask = 0;
+	size_t i;
+
+	if (c->timing || c->cfg.kd_path != FPG_KD_PATH_FAST)
+		return;
+	for (i = 0; i < n; ++i)
+		mask |= 1u << fl[i].slot;
+	fpg_hsc_prepare(&c->hs, &ram, c->scenes, mask);
 }
 
 static void finish_range(void *ctx, size_t begin, size_t end,
 			 unsigned worker)
 {
 	struct fpg_card *c = ctx;
-	size_t i;
+	struct fpg_kd_job jobs[RAY_CHUNK];
+	struct fpg_kd_result res[RAY_CHUNK];
+	size_t at, i;
 
-	for (i = begin; i < end; ++i)
-		finish_ray(c, &c->fl[i], &c->wstats[worker]);
+	for (at = begin; at < end; at += RAY_CHUNK) {
+		const size_t m = end - at < RAY_CHUNK ? end - at : RAY_CHUNK;
+		size_t nj = 0;
+
+		for (i = 0; i < m; ++i) {
+			const struct in_flight *f = &c->fl[at + i];
+
+			jobs[nj].hs = fast_scene(c, f);
+			if (!jobs[nj].hs) {
+				finish_ray(c, f, &c->wstats[worker]);
+				continue;
+			}
+			jobs[nj].in = &f->ray;
+			jobs[nj].res = &res[i];
+			jobs[nj].mode = mode_of(f);
+			nj++;
+		}
+		fpg_kd_fast_run(jobs, nj);
+		for (i = 0; i < m; ++i)
+			if (fast_scene(c, &c->fl[at + i]))
+				put_result(c, &c->fl[at + i], &res[i],
+					   &c->wstats[worker]);
+	}
 }
 
 static void merge_stats(struct fpg_card *c, size_t finished_blocks)
@@ -372,6 +438,7 @@ static void flush_in_flight(struct fpg_card *c)
 		return;
 	if (c->timing)
 		c->tm_base = fpg_ct_reserve(c->timing, c->nfl);
+	prepare_fast(c, c->fl, c->nfl);
 	fpg_pool_run(c->pool, c->nfl, RAY_CHUNK, finish_range, c);
 	for (i = 0; i < c->nfl; ++i)
 		blocks += out_blocks_of(c->fl[i].op);
@@ -396,6 +463,13 @@ static uint32_t next_random(uint32_t *s)
 	return x;
 }
 
+/* fpg_card_complete's one ray: the same path as a batch takes. */
+static void finish_range_one(struct fpg_card *c, size_t i)
+{
+	prepare_fast(c, &c->fl[i], 1);
+	finish_range(c, i, i + 1, 0);
+}
+
 size_t fpg_card_complete(struct fpg_card *c, size_t max)
 {
 	size_t done = 0, blocks = 0;
@@ -414,7 +488,7 @@ size_t fpg_card_complete(struct fpg_card *c, size_t max)
 			pick = 0;
 			break;
 		}
-		finish_ray(c, &c->fl[pick], &c->wstats[0]);
+		finish_range_one(c, pick);
 		blocks += out_blocks_of(c->fl[pick].op);
 		memmove(&c->fl[pick], &c->fl[pick + 1],
 			(c->nfl - pick - 1) * sizeof(*c->fl));
@@ -476,6 +550,7 @@ static void do_chgscn(struct fpg_card *c, const struct fpg_block *unit)
 	sc = &c->scenes[u.slot];
 	c->cur_slot = u.slot;
 	memset(sc, 0, sizeof(*sc));
+	fpg_hsc_drop_slot(&c->hs, u.slot);
 	if (c->timing)
 		fpg_ct_chgscn(c->timing);
 	if (!(u.flags & FPG_SCN_VALID))
@@ -520,6 +595,7 @@ static void do_load(struct fpg_card *c, const struct fpg_block *unit)
 		count_error(c, FPG_ERR_MEM_RANGE, FPG_ERRCNT_MEMORY, 1);
 	} else {
 		c->ram[c->mem_line] = *unit;
+		fpg_hsc_ram_written(&c->hs, c->mem_line);
 		if (c->mem_line + 1 > c->ram_dirty)
 			c->ram_dirty = c->mem_line + 1;
 	}
@@ -748,6 +824,7 @@ static void card_reset(struct fpg_card *c, int by_watchdog)
 	c->units_left = 0;
 	c->nfl = 0;
 	memset(c->scenes, 0, sizeof(c->scenes));
+	fpg_hsc_clear(&c->hs);
 	c->cur_slot = 0;
 	memset(c->ob_valid, 0, c->cfg.outbuf_blocks);
 	c->ob_head = c->ob_tail = 0;

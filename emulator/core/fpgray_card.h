@@ -38,7 +38,15 @@ struct fpg_card_config {
 	 * design spec for the cycle model (emulator/core/timing_design.h,
 	 * docs/timing.md): "2Is", "custom,traversal=4,cache=256,...". */
 	char design[160];
+	/* kdintersect's implementation, the same answers either way:
+	 * FPG_KD_PATH_FAST (the default: emulator/core/kd_fast.h) or
+	 * FPG_KD_PATH_REFERENCE (kdintersect.c alone, the oracle). A timed
+	 * card traces the reference path whatever this says. */
+	unsigned kd_path;
 };
+
+#define FPG_KD_PATH_FAST      0u
+#define FPG_KD_PATH_REFERENCE 1u
 
 /* Completion order of the rays in flight (a test hook: the resorting must
  * give request order whatever the order of completion). */

@@ -3,8 +3,16 @@
 // (a) the card model's KdINT alone, (b) the library on the in-process card
 // at several batch sizes, (c) Embree rtcIntersect1 / rtcIntersect16; and
 // the SAH build beside Embree's high-quality build. Each scene and ray set
-// also goes to OUTDIR/bench-SCENE-RAYS.csv and its plot (.png, .svg, .gp).
+// also goes to OUTDIR/bench-SCENE-RAYS.csv and its plot (.png, .svg, .gp),
+// and the ratios of issue 12 targets 1 and 2 (the model against Embree and
+// against its own scalar reference path, two threads against one, the
+// one-ray call over the traversal) to OUTDIR/rows/kdintersect.csv.
+// One-thread figures are thread CPU time, so that other load on the machine
+// stretches them less; threads=2 against 1 is wall time, best of three.
 // usage: fpgray-bench [OUTDIR]   (default: the current directory)
+#include <time.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_rows.hpp"
 #include "embree_oracle.hpp"
 #include "fpgray/fpgray.hpp"
 #include "fpgray_card.h"
@@ -27,12 +36,28 @@ namespace {
 
 double secs(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
-// (a): the model alone, the whole ray set in one command, no schedule
-double model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays)
+// this thread's CPU time: what a one-thread figure costs, whatever else runs
+double cpu_now()
+{
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct ModelRun {
+    double cpu_rate = 0, wall_rate = 0;  // rays per second
+    std::vector<fpg_block> out;         // the answers, to compare paths
+};
+
+// (a): the model alone, the whole ray set in one command, no schedule;
+// kd_path FPG_KD_PATH_FAST (today's) or FPG_KD_PATH_REFERENCE (the oracle)
+ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
+                     unsigned kd_path = FPG_KD_PATH_FAST, unsigned threads = 1)
 {
     fpg_card_config cfg;
     fpg_card_config_default(&cfg);
-    cfg.threads = 1;
+    cfg.threads = threads;
+    cfg.kd_path = kd_path;
     cfg.outbuf_blocks = 1u << 24;
     fpg_card *card = fpg_card_new(&cfg, 0);
     fpg_chgscn scn;
@@ -54,37 +79,53 @@ double model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &
                          rays[i].d[1], rays[i].d[2], {rays[i].tmax}};
         std::memcpy(&in[1 + 2 * i], &r, 32);
     }
-    std::vector<fpg_block> out(rays.size());
+    ModelRun run;
+    run.out.resize(rays.size());
+    const double c0 = cpu_now();
     auto t0 = Clock::now();
     fpg_card_write(card, in.data(), in.size());
-    fpg_card_read(card, out.data(), out.size());
-    double t = secs(t0);
+    fpg_card_read(card, run.out.data(), run.out.size());
+    run.wall_rate = double(rays.size()) / secs(t0);
+    run.cpu_rate = double(rays.size()) / (cpu_now() - c0);
     fpg_card_free(card);
-    return double(rays.size()) / t;
+    return run;
+}
+
+// the best of three runs alternating between the two thread counts, so a
+// burst of other load hits both alike
+double threads_ratio(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
+                     double *one, double *two)
+{
+    *one = *two = 0;
+    for (int rep = 0; rep < 3; ++rep) {
+        *one = std::max(*one, model_alone(cs, rays, FPG_KD_PATH_FAST, 1).wall_rate);
+        *two = std::max(*two, model_alone(cs, rays, FPG_KD_PATH_FAST, 2).wall_rate);
+    }
+    return *two / *one;
 }
 
 double library(fpgray::Device &dev, const fpgray::Scene &sc, const std::vector<fpgray::Ray> &rays,
                size_t batch)
 {
     std::vector<fpgray::Hit> hits(rays.size());
-    auto t0 = Clock::now();
+    const double c0 = cpu_now();
     for (size_t at = 0; at < rays.size(); at += batch)
         dev.intersect(sc, rays.data() + at, hits.data() + at, std::min(batch, rays.size() - at));
-    return double(rays.size()) / secs(t0);
+    return double(rays.size()) / (cpu_now() - c0);
 }
 
 double embree1(const EmbreeScene &e, const std::vector<TestRay> &rays)
 {
-    auto t0 = Clock::now();
+    const double c0 = cpu_now();
     volatile unsigned sink = 0;
     for (const auto &r : rays)
         sink = sink + e.intersect(r).prim;
-    return double(rays.size()) / secs(t0);
+    return double(rays.size()) / (cpu_now() - c0);
 }
 
 double embree16(const EmbreeScene &e, const std::vector<TestRay> &rays)
 {
-    auto t0 = Clock::now();
+    const double c0 = cpu_now();
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[16];
     for (size_t at = 0; at < rays.size(); at += 16) {
@@ -102,7 +143,7 @@ double embree16(const EmbreeScene &e, const std::vector<TestRay> &rays)
         rtcInitIntersectContext(&ctx);
         rtcIntersect16(valid, e.scene(), &ctx, &rh);
     }
-    return double(rays.size()) / secs(t0);
+    return double(rays.size()) / (cpu_now() - c0);
 }
 
 }  // namespace
@@ -136,7 +177,8 @@ static void write_chart(const std::string &out, const std::string &scene, const 
 
 static int run(const std::string &out)
 {
-    std::printf("FPGRay benchmark: one thread everywhere; Mrays/s; ratios in brackets\n");
+    std::printf("FPGRay benchmark: one thread everywhere (CPU time); Mrays/s; ratios in brackets\n");
+    const fpgbench::BenchRows rows(out, "kdintersect");
     const size_t batches[] = {1, 16, 64, 256, 1024, 4096, 65536};
     for (const char *name : {"stanford-bunny.obj", "sponza-dabrovic.obj"}) {
         fpgray::Mesh mesh = fpgray::load_mesh(scene_path(name));
@@ -149,11 +191,13 @@ static int run(const std::string &out)
                     name, mesh.triangle_count(), sah, cs.stats().nodes, cs.stats().depth,
                     embree.build_seconds(), sah / embree.build_seconds());
         auto primary = camera_rays(scene_camera(name, mesh), 256, 256);
-        auto ref = embree.intersect_all(primary);
-        auto secondary = bounce_rays(mesh, primary, ref, 3);
+        auto embree_hits = embree.intersect_all(primary);
+        auto secondary = bounce_rays(mesh, primary, embree_hits, 3);
         fpgray::Device dev("emu:threads=1");
         fpgray::Scene sc = dev.upload(cs);
+        const std::string scene = std::string(name).substr(0, std::string(name).find('.'));
         for (int pass = 0; pass < 2; ++pass) {
+            const std::string what = scene + (pass ? " bounce" : " primary");
             const auto &rays = pass ? secondary : primary;
             std::vector<fpgray::Ray> api(rays.size());
             for (size_t i = 0; i < rays.size(); ++i) {
@@ -162,26 +206,46 @@ static int run(const std::string &out)
                 api[i].tmax = rays[i].tmax;
             }
             const double e1 = embree1(embree, rays), e16 = embree16(embree, rays);
-            const double a = model_alone(cs, rays);
+            const ModelRun fast = model_alone(cs, rays);
+            const ModelRun ref = model_alone(cs, rays, FPG_KD_PATH_REFERENCE);
+            if (fast.out.size() != ref.out.size() ||
+                std::memcmp(fast.out.data(), ref.out.data(), fast.out.size() * 16) != 0)
+                throw std::runtime_error(what + ": the fast path answered differently from the "
+                                                "reference path");
+            const double a = fast.cpu_rate;
             std::printf("  %-9s %6zu rays | Embree rtcIntersect1 %7.2f  rtcIntersect16 %7.2f | "
-                        "(a) model KdINT %6.2f [%.2fx rtcIntersect1]\n",
+                        "(a) model KdINT %6.2f [%.2fx rtcIntersect1], scalar reference path %6.2f "
+                        "[fast %.2fx it; answers identical]\n",
                         pass ? "secondary" : "primary", rays.size(), e1 / 1e6, e16 / 1e6, a / 1e6,
-                        a / e1);
+                        a / e1, ref.cpu_rate / 1e6, a / ref.cpu_rate);
+            rows.add({"kdintersect", what, "model KdINT Mrays/s (1 thread)", a / 1e6, "Mrays/s",
+                      "embree rtcIntersect1", e1 / 1e6});
+            rows.add({"kdintersect", what, "model KdINT Mrays/s (1 thread)", a / 1e6, "Mrays/s",
+                      "model scalar reference path", ref.cpu_rate / 1e6});
+            double one = 0, two = 0;
+            const double scale = threads_ratio(cs, rays, &one, &two);
+            std::printf("  (a) emu threads=2: %.2f Mrays/s, %.2fx threads=1 (%.2f; wall time)\n",
+                        two / 1e6, scale, one / 1e6);
+            rows.add({"kdintersect", what, "model KdINT Mrays/s, threads=2 (wall)", two / 1e6,
+                      "Mrays/s", "threads=1 (wall)", one / 1e6});
             std::printf("  (b) library, rays/batch:");
-            double one = 0;
+            double one_ray = 0;
             std::vector<std::pair<size_t, double>> lib;
             for (size_t b : batches) {
                 const double l = library(dev, sc, api, b);
                 if (b == 1)
-                    one = l;
+                    one_ray = l;
                 std::printf("  %zu: %.2f [%.2fx a]", b, l / 1e6, l / a);
                 lib.push_back({b, l});
             }
             std::printf("\n");
             // issue 12 target 2: a one-ray call costs at most 1 us over the
             // traversal (a's time per ray)
+            const double over = 1e6 / one_ray - 1e6 / a;
             std::printf("  one-ray call: %.3f us per ray, %.3f us over the traversal (target <= 1)\n",
-                        1e6 / one, 1e6 / one - 1e6 / a);
+                        1e6 / one_ray, over);
+            rows.add({"one-ray call", what + " in-process", "us over the traversal", over, "us",
+                      "target", 1.0});
             write_chart(out, name, pass ? "secondary" : "primary", lib, a, e1, e16);
         }
     }
