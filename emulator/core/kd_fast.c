@@ -1,15 +1,21 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * The fast kdintersect (kd_fast.h). Where the time went before (perf, make
- * bench, docs/performance.md section 1): about half of the traversal's
- * cycles waited for node lines from memory, one ray at a time. So this path
- * keeps LANES rays in flight, gives each one node (or one leaf) per turn
- * and prefetches the node it goes to next before moving to the next ray:
- * the fetches of LANES rays overlap. Each ray's operations are exactly the
- * reference's (kdintersect.c, geometry_impl.h), in the same order; only the
- * ray-only terms of the watertight test (permutation, shear) are computed
- * once per ray instead of once per triangle, which is the same arithmetic
- * on the same operands.
+ * The fast kdintersect (kd_fast.h). Each ray's operations are exactly the
+ * reference's (kdintersect.c, geometry_impl.h), in the same order; what
+ * changed is where the data lives and how the choices are made:
+ *  - the scene copy (kd_host_scene.h): 8-byte nodes, each leaf's triangles
+ *    side by side, no range checks (the copy is proven well formed);
+ *  - the inner-node step's three cases are selects, not branches (which
+ *    case a ray takes is a coin toss the branch predictor loses);
+ *  - the ray-only terms of the watertight test (permutation, shear) are
+ *    computed once per ray instead of once per triangle: the same
+ *    expressions on the same operands, the same bits;
+ *  - a leaf's triangles are tested four at a time in SIMD lanes (SSE4.1 or
+ *    AVX2, chosen at run time), each lane doing the scalar operations; the
+ *    tmax test and the hit are then taken in order, as the loop does.
+ * Tried and dropped (docs/performance.md): several rays in flight with a
+ * prefetch of each one's next node was slower on this machine's (Zen 5)
+ * caches than one ray at a time.
  *
  * Built with -ffp-contract=off and without fast-math like the rest of the
  * core.
@@ -21,9 +27,10 @@
 
 #include "geometry_impl.h"
 
-/* Rays in flight per call; more hide more latency until the lanes' state
- * no longer fits L1 (each lane's stack is about 1 KiB). */
-#define LANES 8
+/* Everything below the three entry points is inlined into each of them,
+ * so each is compiled for its own instruction set (see the end). */
+#define KD_INLINE static inline __attribute__((always_inline))
+
 
 struct todo {
 	uint32_t node;
@@ -38,6 +45,7 @@ struct fray {
 	float sx, sy, sz;
 };
 
+/* A ray in traversal. */
 struct lane {
 	const struct fpg_kd_job *job;
 	const struct fpg_hs_node *nodes;
@@ -50,7 +58,7 @@ struct lane {
 	struct todo todo[FPG_STACK_DEPTH + 1]; /* + 1: see step() */
 };
 
-static int ray_is_finite(const struct inIntersectRay *in)
+KD_INLINE int ray_is_finite(const struct inIntersectRay *in)
 {
 	return isfinite(in->ox) && isfinite(in->oy) && isfinite(in->oz) &&
 	       isfinite(in->dx) && isfinite(in->dy) && isfinite(in->dz) &&
@@ -59,7 +67,7 @@ static int ray_is_finite(const struct inIntersectRay *in)
 
 /* fpgi_triangle_intersect's opening, ray-only terms: the same expressions
  * on the same operands give the same bits once as for every triangle. */
-static void prepare_ray(struct fray *r)
+KD_INLINE void prepare_ray(struct fray *r)
 {
 	float dd[3];
 	int i;
@@ -81,7 +89,7 @@ static void prepare_ray(struct fray *r)
 /* fpgi_triangle_intersect with the ray's terms from prepare_ray and the
  * degeneracy test from the scene copy (it depends on the triangle alone,
  * and a degenerate triangle answers no hit whatever the ray). */
-static inline int tri_intersect(const struct fpg_hs_tri *tri,
+KD_INLINE int tri_intersect(const struct fpg_hs_tri *tri,
 				const struct fray *r, struct fpg_tri_hit *hit)
 {
 	const int kx = r->kx, ky = r->ky, kz = r->kz;
@@ -151,7 +159,7 @@ static inline int tri_intersect(const struct fpg_hs_tri *tri,
 }
 
 /* kdintersect.c's test_triangle over the copy: no range to check. */
-static inline int test_tri(struct lane *l, const struct fpg_hs_tri *tri)
+KD_INLINE int test_tri(struct lane *l, const struct fpg_hs_tri *tri)
 {
 	struct fpg_tri_hit hit;
 
@@ -168,7 +176,137 @@ static inline int test_tri(struct lane *l, const struct fpg_hs_tri *tri)
 	return 1;
 }
 
-static void finish(struct lane *l)
+/*
+ * Four triangles at once: the part of tri_intersect that does not depend
+ * on the ray's tmax, in four lanes doing exactly the scalar operations
+ * (GCC vector types: one IEEE operation per lane, no contraction; SSE4.1
+ * or AVX2 registers in the copies compiled for them). The tmax test and
+ * the hit itself stay scalar and in order in leaf(), since a hit lowers
+ * tmax for the triangles after it.
+ */
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+typedef double v4d __attribute__((vector_size(32)));
+
+struct tri4 {
+	v4i ok;          /* every test but the tmax one passed */
+	v4f det, tscaled, b1, b2, t;
+};
+
+KD_INLINE v4f v4_abs(v4f x)
+{
+	return (v4f)((v4i)x & 0x7fffffff);
+}
+
+/* fpgi_maxf lane by lane: (a < b) ? b : a */
+KD_INLINE v4f v4_max(v4f a, v4f b)
+{
+	const v4i m = a < b;
+
+	return (v4f)(((v4i)b & m) | ((v4i)a & ~m));
+}
+
+KD_INLINE v4f v4_max3(v4f x, v4f y, v4f z)
+{
+	return v4_max(x, v4_max(y, z));
+}
+
+/* Lanes past m repeat triangle 0 (their answers are not used). */
+KD_INLINE void tri4_test(const struct fpg_hs_tri *tri, unsigned m,
+			 const struct fray *r, struct tri4 *o)
+{
+	const struct fpg_hs_tri *t1 = &tri[m > 1 ? 1 : 0];
+	const struct fpg_hs_tri *t2 = &tri[m > 2 ? 2 : 0];
+	const struct fpg_hs_tri *t3 = &tri[m > 3 ? 3 : 0];
+	const int kx = r->kx, ky = r->ky, kz = r->kz;
+	const v4f zero = { 0, 0, 0, 0 };
+	v4f p0x, p0y, p0z, p1x, p1y, p1z, p2x, p2y, p2z;
+	v4f e0, e1, e2, det, tscaled, invdet;
+	v4f maxzt, maxxt, maxyt, maxe, deltaz, deltax, deltay, deltae, deltat;
+	v4i ok;
+
+#define LANES4(v, k) ((v4f){ tri->p[v][k], t1->p[v][k], t2->p[v][k], t3->p[v][k] } - r->o[k])
+	p0x = LANES4(0, kx);
+	p0y = LANES4(0, ky);
+	p0z = LANES4(0, kz);
+	p1x = LANES4(1, kx);
+	p1y = LANES4(1, ky);
+	p1z = LANES4(1, kz);
+	p2x = LANES4(2, kx);
+	p2y = LANES4(2, ky);
+	p2z = LANES4(2, kz);
+#undef LANES4
+	ok = (v4i){ (int32_t)tri->degenerate, (int32_t)t1->degenerate,
+		    (int32_t)t2->degenerate, (int32_t)t3->degenerate } == 0;
+
+	p0x += r->sx * p0z;
+	p0y += r->sy * p0z;
+	p1x += r->sx * p1z;
+	p1y += r->sy * p1z;
+	p2x += r->sx * p2z;
+	p2y += r->sy * p2z;
+
+	{
+		const v4d d0x = __builtin_convertvector(p0x, v4d);
+		const v4d d0y = __builtin_convertvector(p0y, v4d);
+		const v4d d1x = __builtin_convertvector(p1x, v4d);
+		const v4d d1y = __builtin_convertvector(p1y, v4d);
+		const v4d d2x = __builtin_convertvector(p2x, v4d);
+		const v4d d2y = __builtin_convertvector(p2y, v4d);
+
+		e0 = __builtin_convertvector(d2y * d1x - d2x * d1y, v4f);
+		e1 = __builtin_convertvector(d0y * d2x - d0x * d2y, v4f);
+		e2 = __builtin_convertvector(d1y * d0x - d1x * d0y, v4f);
+	}
+	ok &= ~(((e0 < zero) | (e1 < zero) | (e2 < zero)) &
+		((e0 > zero) | (e1 > zero) | (e2 > zero)));
+	det = e0 + e1 + e2;
+	ok &= ~(det == zero);
+
+	p0z *= r->sz;
+	p1z *= r->sz;
+	p2z *= r->sz;
+	tscaled = e0 * p0z + e1 * p1z + e2 * p2z;
+	ok &= ~((det < zero) & (tscaled >= zero));
+	ok &= ~((det > zero) & (tscaled <= zero));
+
+	invdet = 1 / det;
+	o->b1 = e1 * invdet;
+	o->b2 = e2 * invdet;
+	o->t = tscaled * invdet;
+
+	maxzt = v4_max3(v4_abs(p0z), v4_abs(p1z), v4_abs(p2z));
+	deltaz = fpgi_gamma3 * maxzt;
+	maxxt = v4_max3(v4_abs(p0x), v4_abs(p1x), v4_abs(p2x));
+	maxyt = v4_max3(v4_abs(p0y), v4_abs(p1y), v4_abs(p2y));
+	deltax = fpgi_gamma5 * (maxxt + maxzt);
+	deltay = fpgi_gamma5 * (maxyt + maxzt);
+	deltae = 2 * (fpgi_gamma2 * maxxt * maxyt + deltay * maxxt +
+		      deltax * maxyt);
+	maxe = v4_max3(v4_abs(e0), v4_abs(e1), v4_abs(e2));
+	deltat = 3 * (fpgi_gamma3 * maxe * maxzt + deltae * maxzt +
+		      deltaz * maxe) * v4_abs(invdet);
+	/* the scalar code's "t <= deltat: no hit", then "isnan(t): no hit" */
+	ok &= ~(o->t <= deltat);
+	ok &= o->t == o->t;
+	o->ok = ok;
+	o->det = det;
+	o->tscaled = tscaled;
+}
+
+/* tri_intersect's tmax test for lane k of a group, with today's tmax. */
+KD_INLINE int tri4_in_range(const struct tri4 *o, unsigned k, float tmax)
+{
+	const float det = o->det[k], tscaled = o->tscaled[k];
+
+	if (det < 0 && tscaled < tmax * det)
+		return 0;
+	if (det > 0 && tscaled > tmax * det)
+		return 0;
+	return 1;
+}
+
+KD_INLINE void finish(struct lane *l)
 {
 	struct fpg_kd_result *res = l->res;
 
@@ -182,7 +320,7 @@ static void finish(struct lane *l)
 }
 
 /* The reference's checks and box test; 1 if the ray needs a traversal. */
-static int start(struct lane *l, const struct fpg_kd_job *job)
+KD_INLINE int start(struct lane *l, const struct fpg_kd_job *job)
 {
 	const struct inIntersectRay *in = job->in;
 	struct fpg_kd_result *res = job->res;
@@ -223,7 +361,7 @@ static int start(struct lane *l, const struct fpg_kd_job *job)
 }
 
 /* The leaf branch of the reference loop; 1 if the ray is done. */
-static int leaf(struct lane *l, struct fpg_hs_node node)
+KD_INLINE int leaf(struct lane *l, struct fpg_hs_node node)
 {
 	const uint32_t n = node.bits >> 2;
 	const struct fpg_hs_tri *tri = &l->tris[node.w0];
@@ -234,12 +372,30 @@ static int leaf(struct lane *l, struct fpg_hs_node node)
 		if (test_tri(l, tri) && l->any)
 			return 1;
 	} else {
-		for (i = 0; i < n; ++i) {
-			if (++l->steps > FPG_MAX_STEPS_PER_RAY) {
-				l->res->error = FPG_RAYERR_STEPS;
-				break;
+		/* the reference's loop, its tests four triangles at a time */
+		for (i = 0; i < n; i += 4) {
+			const unsigned m = n - i < 4 ? n - i : 4;
+			struct tri4 o;
+			unsigned k;
+
+			tri4_test(&tri[i], m, &l->r, &o);
+			for (k = 0; k < m; ++k) {
+				if (++l->steps > FPG_MAX_STEPS_PER_RAY) {
+					l->res->error = FPG_RAYERR_STEPS;
+					break;
+				}
+				if (!o.ok[k] || !tri4_in_range(&o, k, l->r.tmax))
+					continue;
+				l->r.tmax = o.t[k];
+				l->res->hit = 1;
+				l->res->t = o.t[k];
+				l->res->prim = tri[i + k].prim;
+				l->res->b1 = o.b1[k];
+				l->res->b2 = o.b2[k];
+				if (l->any)
+					break;
 			}
-			if (test_tri(l, &tri[i]) && l->any)
+			if (l->res->error || (l->any && l->res->hit))
 				break;
 		}
 	}
@@ -255,7 +411,7 @@ static int leaf(struct lane *l, struct fpg_hs_node node)
 }
 
 /* One turn: one node of the reference loop; 1 if the ray is done. */
-static int step(struct lane *l)
+KD_INLINE int step(struct lane *l)
 {
 	struct fpg_hs_node node;
 
@@ -290,6 +446,8 @@ static int step(struct lane *l)
 			l->res->error = FPG_RAYERR_STACK;
 			return 1;
 		}
+		/* a pushed node is visited later: its line can come meanwhile */
+		__builtin_prefetch(&l->nodes[second]);
 		l->todo[l->pos].node = second;
 		l->todo[l->pos].tmin = tplane;
 		l->todo[l->pos].tmax = l->tmax;
@@ -299,50 +457,94 @@ static int step(struct lane *l)
 	} else if (leaf(l, node)) {
 		return 1;
 	}
-	__builtin_prefetch(&l->nodes[l->cur]);
 	return 0;
 }
 
-/* Start the next job that needs a traversal in lane l (the others are
- * answered by start() itself); 0 if none is left. */
-static int refill(struct lane *l, const struct fpg_kd_job *jobs, size_t n,
-		  size_t *next)
+KD_INLINE void run(const struct fpg_kd_job *jobs, size_t n)
 {
-	while (*next < n)
-		if (start(l, &jobs[(*next)++]))
-			return 1;
-	return 0;
+	struct lane l;
+	size_t i;
+
+	for (i = 0; i < n; ++i) {
+		if (!start(&l, &jobs[i]))
+			continue;
+		while (!step(&l))
+			;
+		finish(&l);
+	}
+}
+
+/* One copy of run() per instruction set, the best one chosen once. */
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx2"))) static void run_avx2(const struct fpg_kd_job *jobs,
+						     size_t n)
+{
+	run(jobs, n);
+}
+
+__attribute__((target("sse4.1"))) static void run_sse41(const struct fpg_kd_job *jobs,
+							size_t n)
+{
+	run(jobs, n);
+}
+#endif
+
+static void run_generic(const struct fpg_kd_job *jobs, size_t n)
+{
+	run(jobs, n);
+}
+
+typedef void (*run_fn)(const struct fpg_kd_job *jobs, size_t n);
+
+static const char *pick(run_fn *fn)
+{
+#if defined(__x86_64__) || defined(__i386__)
+	__builtin_cpu_init();
+	if (__builtin_cpu_supports("avx2")) {
+		*fn = run_avx2;
+		return "avx2";
+	}
+	if (__builtin_cpu_supports("sse4.1")) {
+		*fn = run_sse41;
+		return "sse4.1";
+	}
+#endif
+	*fn = run_generic;
+	return "generic";
 }
 
 void fpg_kd_fast_run(const struct fpg_kd_job *jobs, size_t n)
 {
-	struct lane lanes[LANES];
-	struct lane *active[LANES];
-	size_t next = 0;
-	unsigned nactive = 0, i;
+	run_fn fn;
 
-	while (nactive < LANES && refill(&lanes[nactive], jobs, n, &next)) {
-		active[nactive] = &lanes[nactive];
-		++nactive;
-	}
-	while (nactive) {
-		for (i = 0; i < nactive;) {
-			struct lane *l = active[i];
-
-			if (!step(l)) {
-				++i;
-				continue;
-			}
-			finish(l);
-			if (refill(l, jobs, n, &next))
-				++i;
-			else
-				active[i] = active[--nactive];
-		}
-	}
+	/* cheap enough per batch of rays, and free of shared state */
+	pick(&fn);
+	fn(jobs, n);
 }
 
 const char *fpg_kd_fast_isa(void)
 {
-	return "generic";
+	run_fn fn;
+
+	return pick(&fn);
+}
+
+int fpg_kd_fast_run_isa(const char *isa, const struct fpg_kd_job *jobs,
+			size_t n)
+{
+	run_fn fn = NULL;
+
+	if (!strcmp(isa, "generic"))
+		fn = run_generic;
+#if defined(__x86_64__) || defined(__i386__)
+	__builtin_cpu_init();
+	if (!strcmp(isa, "sse4.1") && __builtin_cpu_supports("sse4.1"))
+		fn = run_sse41;
+	if (!strcmp(isa, "avx2") && __builtin_cpu_supports("avx2"))
+		fn = run_avx2;
+#endif
+	if (!fn)
+		return -1;
+	fn(jobs, n);
+	return 0;
 }

@@ -38,6 +38,11 @@ void fpg_kd_fast_run(const struct fpg_kd_job *jobs, size_t n);
  * "generic"): chosen once at run time. */
 const char *fpg_kd_fast_isa(void);
 
+/* fpg_kd_fast_run with the kernel of one instruction set ("avx2",
+ * "sse4.1", "generic"), for tests and benchmarks; -1 if this CPU lacks it. */
+int fpg_kd_fast_run_isa(const char *isa, const struct fpg_kd_job *jobs,
+			size_t n);
+
 #ifdef __cplusplus
 }
 #endif

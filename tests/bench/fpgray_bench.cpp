@@ -46,11 +46,14 @@ double cpu_now()
 
 struct ModelRun {
     double cpu_rate = 0, wall_rate = 0;  // rays per second
+    double first_ray_ms = 0;            // the scene's first ray: the host-side copy is made
     std::vector<fpg_block> out;         // the answers, to compare paths
 };
 
 // (a): the model alone, the whole ray set in one command, no schedule;
-// kd_path FPG_KD_PATH_FAST (today's) or FPG_KD_PATH_REFERENCE (the oracle)
+// kd_path FPG_KD_PATH_FAST (today's) or FPG_KD_PATH_REFERENCE (the oracle).
+// One ray goes first, alone: on the fast path it makes the host-side copy
+// of the scene (once per upload), which the timed batch then uses.
 ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
                      unsigned kd_path = FPG_KD_PATH_FAST, unsigned threads = 1)
 {
@@ -81,6 +84,15 @@ ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay>
     }
     ModelRun run;
     run.out.resize(rays.size());
+    const double f0 = cpu_now();
+    {
+        fpg_block one[1 + 2];
+        std::memcpy(one, in.data(), sizeof(one));
+        one[0].w[0] = FPG_CMD(FPG_OP_KDINT, 1);
+        fpg_card_write(card, one, 1 + 2);
+    }
+    fpg_card_read(card, run.out.data(), 1);  // overwritten by the batch
+    run.first_ray_ms = 1e3 * (cpu_now() - f0);
     const double c0 = cpu_now();
     auto t0 = Clock::now();
     fpg_card_write(card, in.data(), in.size());
@@ -218,6 +230,9 @@ static int run(const std::string &out)
                         "[fast %.2fx it; answers identical]\n",
                         pass ? "secondary" : "primary", rays.size(), e1 / 1e6, e16 / 1e6, a / 1e6,
                         a / e1, ref.cpu_rate / 1e6, a / ref.cpu_rate);
+            std::printf("  (a) the scene's first ray: %.1f ms on the fast path (its host-side copy is "
+                        "made), %.3f ms on the reference path\n",
+                        fast.first_ray_ms, ref.first_ray_ms);
             rows.add({"kdintersect", what, "model KdINT Mrays/s (1 thread)", a / 1e6, "Mrays/s",
                       "embree rtcIntersect1", e1 / 1e6});
             rows.add({"kdintersect", what, "model KdINT Mrays/s (1 thread)", a / 1e6, "Mrays/s",

@@ -145,7 +145,7 @@ struct PathsAgree {
 };
 
 PathsAgree compare_paths(const CardImage &img, const std::vector<inIntersectRay> &rays,
-                         fpg_kd_mode mode)
+                         fpg_kd_mode mode, const char *isa = nullptr)
 {
     const Ram ram(img);
     const fpg_ram r = ram.ram();
@@ -158,7 +158,10 @@ PathsAgree compare_paths(const CardImage &img, const std::vector<inIntersectRay>
     std::vector<fpg_kd_job> jobs(rays.size());
     for (size_t i = 0; i < rays.size(); ++i)
         jobs[i] = fpg_kd_job{hs, &rays[i], &fast[i], mode};
-    fpg_kd_fast_run(jobs.data(), jobs.size());
+    if (!isa)
+        fpg_kd_fast_run(jobs.data(), jobs.size());
+    else if (fpg_kd_fast_run_isa(isa, jobs.data(), jobs.size()) != 0)
+        ADD_FAILURE() << "this machine cannot run the " << isa << " kernel";
     Hash hr, hf;
     for (size_t i = 0; i < rays.size(); ++i) {
         fpg_kd_intersect(&r, &ram.sc, &rays[i], mode, &ref[i]);
@@ -197,6 +200,18 @@ TEST_P(EveryMesh, FastPathHashesAsTheReferenceOnTheSahTree)
         EXPECT_GT(a.hits * 10, a.rays) << "the rays must mostly hit for the test to mean much";
         RecordProperty(mode == FPG_KD_ANY ? "any_hash" : "nearest_hash",
                        std::to_string(a.ref_hash));
+    }
+}
+
+// every kernel the run-time choice may take, not just this machine's best
+TEST_P(EveryMesh, EveryKernelHashesAsTheReference)
+{
+    const Case &c = scene_case(GetParam());
+    const char *isas[] = {"generic", "sse4.1", "avx2"};
+    for (const char *isa : isas) {
+        const PathsAgree a = compare_paths(c.sah, c.rays, FPG_KD_NEAREST, isa);
+        EXPECT_EQ(a.differ, 0u) << isa;
+        EXPECT_EQ(a.fast_hash, a.ref_hash) << isa;
     }
 }
 
