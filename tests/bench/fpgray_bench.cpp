@@ -53,7 +53,9 @@ struct ModelRun {
 // (a): the model alone, the whole ray set in one command, no schedule;
 // kd_path FPG_KD_PATH_FAST (today's) or FPG_KD_PATH_REFERENCE (the oracle).
 // One ray goes first, alone: on the fast path it makes the host-side copy
-// of the scene (once per upload), which the timed batch then uses.
+// of the scene (once per upload), which the timed batch then uses. The
+// batch runs twice and the second is timed: the first touches the card's
+// fresh output buffer pages, a cost of this bench's 2^24-block buffer.
 ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
                      unsigned kd_path = FPG_KD_PATH_FAST, unsigned threads = 1)
 {
@@ -93,6 +95,8 @@ ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay>
     }
     fpg_card_read(card, run.out.data(), 1);  // overwritten by the batch
     run.first_ray_ms = 1e3 * (cpu_now() - f0);
+    fpg_card_write(card, in.data(), in.size());
+    fpg_card_read(card, run.out.data(), run.out.size());
     const double c0 = cpu_now();
     auto t0 = Clock::now();
     fpg_card_write(card, in.data(), in.size());
@@ -207,6 +211,15 @@ static int run(const std::string &out)
         auto secondary = bounce_rays(mesh, primary, embree_hits, 3);
         fpgray::Device dev("emu:threads=1");
         fpgray::Scene sc = dev.upload(cs);
+        {
+            // the scene's first ray makes the card's host-side copy of it
+            // (once per upload): not a cost of the calls measured below
+            fpgray::Ray r{};
+            fpgray::Hit h;
+            r.dir[2] = 1;
+            r.tmax = 1;
+            dev.intersect(sc, &r, &h, 1);
+        }
         const std::string scene = std::string(name).substr(0, std::string(name).find('.'));
         for (int pass = 0; pass < 2; ++pass) {
             const std::string what = scene + (pass ? " bounce" : " primary");
