@@ -3,8 +3,8 @@
  * The fast kdintersect (kd_fast.h). Each ray's operations are exactly the
  * reference's (kdintersect.c, geometry_impl.h), in the same order; what
  * changed is where the data lives and how the choices are made:
- *  - the scene copy (kd_host_scene.h): 8-byte nodes, each leaf's triangles
- *    side by side, no range checks (the copy is proven well formed);
+ *  - the scene copy (kd_host_scene.h): 8-byte nodes, each leaf's triangle
+ *    ids side by side, no range checks (the copy is proven well formed);
  *  - the inner-node step's three cases are selects, not branches (which
  *    case a ray takes is a coin toss the branch predictor loses);
  *  - the ray-only terms of the watertight test (permutation, shear) are
@@ -50,6 +50,7 @@ struct lane {
 	const struct fpg_kd_job *job;
 	const struct fpg_hs_node *nodes;
 	const struct fpg_hs_tri *tris;
+	const uint32_t *refs;
 	struct fpg_kd_result *res;
 	struct fray r;
 	float tmin, tmax;
@@ -211,13 +212,15 @@ KD_INLINE v4f v4_max3(v4f x, v4f y, v4f z)
 	return v4_max(x, v4_max(y, z));
 }
 
-/* Lanes past m repeat triangle 0 (their answers are not used). */
-KD_INLINE void tri4_test(const struct fpg_hs_tri *tri, unsigned m,
-			 const struct fray *r, struct tri4 *o)
+/* The triangles ids[0..m) of tris; lanes past m repeat the first (their
+ * answers are not used). */
+KD_INLINE void tri4_test(const struct fpg_hs_tri *tris, const uint32_t *ids,
+			 unsigned m, const struct fray *r, struct tri4 *o)
 {
-	const struct fpg_hs_tri *t1 = &tri[m > 1 ? 1 : 0];
-	const struct fpg_hs_tri *t2 = &tri[m > 2 ? 2 : 0];
-	const struct fpg_hs_tri *t3 = &tri[m > 3 ? 3 : 0];
+	const struct fpg_hs_tri *tri = &tris[ids[0]];
+	const struct fpg_hs_tri *t1 = &tris[ids[m > 1 ? 1 : 0]];
+	const struct fpg_hs_tri *t2 = &tris[ids[m > 2 ? 2 : 0]];
+	const struct fpg_hs_tri *t3 = &tris[ids[m > 3 ? 3 : 0]];
 	const int kx = r->kx, ky = r->ky, kz = r->kz;
 	const v4f zero = { 0, 0, 0, 0 };
 	v4f p0x, p0y, p0z, p1x, p1y, p1z, p2x, p2y, p2z;
@@ -353,6 +356,7 @@ KD_INLINE int start(struct lane *l, const struct fpg_kd_job *job)
 	prepare_ray(&l->r);
 	l->nodes = job->hs->nodes;
 	l->tris = job->hs->tris;
+	l->refs = job->hs->refs;
 	l->any = job->mode == FPG_KD_ANY;
 	l->cur = 0;
 	l->pos = 0;
@@ -364,21 +368,22 @@ KD_INLINE int start(struct lane *l, const struct fpg_kd_job *job)
 KD_INLINE int leaf(struct lane *l, struct fpg_hs_node node)
 {
 	const uint32_t n = node.bits >> 2;
-	const struct fpg_hs_tri *tri = &l->tris[node.w0];
 	uint32_t i;
 
 	if (n == 1) {
 		++l->steps;
-		if (test_tri(l, tri) && l->any)
+		if (test_tri(l, &l->tris[node.w0]) && l->any)
 			return 1;
 	} else {
+		const uint32_t *ids = &l->refs[node.w0];
+
 		/* the reference's loop, its tests four triangles at a time */
 		for (i = 0; i < n; i += 4) {
 			const unsigned m = n - i < 4 ? n - i : 4;
 			struct tri4 o;
 			unsigned k;
 
-			tri4_test(&tri[i], m, &l->r, &o);
+			tri4_test(l->tris, &ids[i], m, &l->r, &o);
 			for (k = 0; k < m; ++k) {
 				if (++l->steps > FPG_MAX_STEPS_PER_RAY) {
 					l->res->error = FPG_RAYERR_STEPS;
@@ -389,7 +394,7 @@ KD_INLINE int leaf(struct lane *l, struct fpg_hs_node node)
 				l->r.tmax = o.t[k];
 				l->res->hit = 1;
 				l->res->t = o.t[k];
-				l->res->prim = tri[i + k].prim;
+				l->res->prim = ids[i + k];
 				l->res->b1 = o.b1[k];
 				l->res->b2 = o.b2[k];
 				if (l->any)

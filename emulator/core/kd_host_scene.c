@@ -29,7 +29,8 @@ struct builder {
 	const struct fpg_ram *ram;
 	const struct fpg_scene *sc;
 	struct fpg_host_scene *hs;
-	size_t cap_nodes, ntri_refs;
+	size_t cap_nodes, ntri_refs, nrefs;
+	uint64_t max_prim;
 	struct pending *stack;
 	size_t depth, cap_stack;
 };
@@ -80,6 +81,8 @@ static int check_tri(struct builder *b, uint64_t prim)
 
 	if (line + 2 >= b->ram->nlines)
 		return 0;
+	if (prim > b->max_prim || b->max_prim == UINT64_MAX)
+		b->max_prim = prim;
 	extent(b->hs, EXT_VTX, line);
 	extent(b->hs, EXT_VTX, line + 2);
 	return 1;
@@ -110,6 +113,8 @@ static int check_leaf(struct builder *b, const struct fpg_node *n,
 	out->w0 = n->word0;
 	out->bits = (n->nprims << 2) | FPG_NODE_LEAF;
 	b->ntri_refs += n->nprims;
+	if (n->nprims > 1)
+		b->nrefs += n->nprims;
 	for (i = 0; i < n->nprims; ++i) {
 		if (n->nprims > 1) {
 			const uint64_t j = (uint64_t)n->primidx_offset + i;
@@ -126,15 +131,39 @@ static int check_leaf(struct builder *b, const struct fpg_node *n,
 	return 1;
 }
 
-/* Second pass: every leaf's triangles, in the order the reference tests
- * them, into one array allocated once (its size is known now). */
+static void copy_tri(struct builder *b, uint32_t prim)
+{
+	const struct fpg_vertex *v = (const struct fpg_vertex *)
+		&b->ram->lines[b->sc->prim_base + 3ull * prim];
+	struct fpg_hs_tri *t = &b->hs->tris[prim];
+	int j;
+
+	for (j = 0; j < 3; ++j) {
+		t->p[j][0] = v[j].x;
+		t->p[j][1] = v[j].y;
+		t->p[j][2] = v[j].z;
+	}
+	t->prim = prim;
+	t->degenerate = (uint32_t)fpgi_is_degenerate(t->p[0], t->p[1], t->p[2]);
+	t->pad = 0;
+}
+
+/* Second pass: the triangles by id and the leaves' id lists, in the order
+ * the reference tests them, each array allocated once (its size is known
+ * now). Ids the tree does not use stay zero and are never read. */
 static int fill_tris(struct builder *b)
 {
 	struct fpg_host_scene *hs = b->hs;
 	size_t i, at = 0;
 
-	hs->tris = malloc((b->ntri_refs ? b->ntri_refs : 1) * sizeof(*hs->tris));
-	if (!hs->tris)
+	hs->ntris = b->max_prim == UINT64_MAX ? 0 : (size_t)b->max_prim + 1;
+	/* sparse ids (never from the library) would cost more than a copy
+	 * saves */
+	if (hs->ntris > 2 * b->ntri_refs + 4096)
+		return 0;
+	hs->tris = calloc(hs->ntris ? hs->ntris : 1, sizeof(*hs->tris));
+	hs->refs = malloc((b->nrefs ? b->nrefs : 1) * sizeof(*hs->refs));
+	if (!hs->tris || !hs->refs)
 		return 0;
 	for (i = 0; i < hs->nnodes; ++i) {
 		struct fpg_hs_node *out = &hs->nodes[i];
@@ -145,26 +174,19 @@ static int fill_tris(struct builder *b)
 			continue;
 		n.word0 = out->w0;
 		n.nprims = out->bits >> 2;
+		if (n.nprims == 1) {
+			copy_tri(b, n.one_primitive); /* w0 stays its id */
+			continue;
+		}
 		out->w0 = (uint32_t)at;
 		for (k = 0; k < n.nprims; ++k) {
 			const uint32_t prim = leaf_prim(b, &n, k);
-			const struct fpg_vertex *v = (const struct fpg_vertex *)
-				&b->ram->lines[b->sc->prim_base + 3ull * prim];
-			struct fpg_hs_tri *t = &hs->tris[at++];
-			int j;
 
-			for (j = 0; j < 3; ++j) {
-				t->p[j][0] = v[j].x;
-				t->p[j][1] = v[j].y;
-				t->p[j][2] = v[j].z;
-			}
-			t->prim = prim;
-			t->degenerate = (uint32_t)fpgi_is_degenerate(
-				t->p[0], t->p[1], t->p[2]);
-			t->pad = 0;
+			hs->refs[at++] = prim;
+			copy_tri(b, prim);
 		}
 	}
-	hs->ntris = at;
+	hs->nrefs = at;
 	return 1;
 }
 
@@ -238,6 +260,7 @@ struct fpg_host_scene *fpg_hs_build(const struct fpg_ram *ram,
 	b.ram = ram;
 	b.sc = sc;
 	b.hs = hs;
+	b.max_prim = UINT64_MAX;
 	ok = walk(&b) && fill_tris(&b);
 	free(b.stack);
 	/* nodes >= 2^30 cannot be named by bits >> 2 */
@@ -254,6 +277,7 @@ void fpg_hs_free(struct fpg_host_scene *hs)
 		return;
 	free(hs->nodes);
 	free(hs->tris);
+	free(hs->refs);
 	free(hs);
 }
 

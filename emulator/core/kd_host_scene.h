@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * A host-side copy of one scene slot, laid out for the CPU rather than for
- * the card: 8-byte nodes (half the card's 16-byte line), the triangles of
- * each leaf stored together right where the leaf points (no primitive-index
- * indirection), each with its degeneracy test done once. The card RAM image
+ * the card: 8-byte nodes (half the card's 16-byte line), a leaf's triangle
+ * ids side by side (4 bytes each instead of a quarter line), each triangle
+ * once with its degeneracy test done. The card RAM image
  * stays as hw.h says; this copy only serves kd_fast.c, and only for a tree
  * that is proven well formed when the copy is made, so the fast traversal
  * needs no range checks and answers every ray bit for bit as the reference
@@ -31,13 +31,15 @@ extern "C" {
 
 /* bits & 3: the split axis (0..2) or FPG_NODE_LEAF; bits >> 2: the above
  * child (inner) or the number of triangles (leaf). w0: the split's float
- * bits (inner) or the leaf's first triangle in fpg_host_scene.tris. */
+ * bits (inner); for a leaf of one triangle its id, else where the leaf's
+ * ids start in fpg_host_scene.refs (as the card's word0 does). */
 struct fpg_hs_node {
 	uint32_t w0;
 	uint32_t bits;
 };
 
-/* One triangle of a leaf: its vertices as in card RAM, its 0-based id. */
+/* One triangle, at its 0-based id in fpg_host_scene.tris: its vertices as
+ * in card RAM. */
 struct fpg_hs_tri {
 	float p[3][3];
 	uint32_t prim;
@@ -47,8 +49,9 @@ struct fpg_hs_tri {
 
 struct fpg_host_scene {
 	struct fpg_hs_node *nodes; /* nodes[0] is the root */
-	struct fpg_hs_tri *tris;
-	size_t nnodes, ntris;
+	struct fpg_hs_tri *tris;   /* by triangle id, those the tree uses */
+	uint32_t *refs;            /* the ids of the leaves of 2+ triangles */
+	size_t nnodes, ntris, nrefs;
 	float bmin[3], bmax[3];
 	/* the card RAM lines the copy was made from: [lo, hi) per kind */
 	uint64_t lo[3], hi[3];
