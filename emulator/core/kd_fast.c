@@ -51,7 +51,8 @@ struct lane {
 	const struct fpg_hs_node *nodes;
 	const struct fpg_hs_tri *tris;
 	const uint32_t *refs;
-	struct fpg_kd_result *res;
+	struct fpg_kd_result *res; /* &out while traversing, job's after */
+	struct fpg_kd_result out;
 	struct fray r;
 	float tmin, tmax;
 	uint32_t cur, pos, steps;
@@ -311,8 +312,9 @@ KD_INLINE int tri4_in_range(const struct tri4 *o, unsigned k, float tmax)
 
 KD_INLINE void finish(struct lane *l)
 {
-	struct fpg_kd_result *res = l->res;
+	struct fpg_kd_result *res = l->job->res;
 
+	*res = l->out;
 	res->steps = l->steps;
 	if (res->error) {
 		res->hit = 0;
@@ -358,6 +360,10 @@ KD_INLINE int start(struct lane *l, const struct fpg_kd_job *job)
 	l->tris = job->hs->tris;
 	l->refs = job->hs->refs;
 	l->any = job->mode == FPG_KD_ANY;
+	/* the traversal writes a local copy: no store through job->res can
+	 * then alias the ray's state, which stays in registers */
+	l->out = *res;
+	l->res = &l->out;
 	l->cur = 0;
 	l->pos = 0;
 	l->steps = 0;
