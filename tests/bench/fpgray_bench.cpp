@@ -25,6 +25,7 @@
 #include "embree_oracle.hpp"
 #include "fpgray/fpgray.hpp"
 #include "fpgray_card.h"
+#include "kd_fast.h"
 #include "plot.hpp"
 #include "rays.hpp"
 #include "scenes.hpp"
@@ -193,7 +194,9 @@ static void write_chart(const std::string &out, const std::string &scene, const 
 
 static int run(const std::string &out)
 {
-    std::printf("FPGRay benchmark: one thread everywhere (CPU time); Mrays/s; ratios in brackets\n");
+    std::printf("FPGRay benchmark: one thread everywhere (CPU time); Mrays/s; ratios in brackets; "
+                "kdintersect's fast path runs its %s kernel\n",
+                fpg_kd_fast_isa());
     const fpgbench::BenchRows rows(out, "kdintersect");
     const size_t batches[] = {1, 16, 64, 256, 1024, 4096, 65536};
     for (const char *name : {"stanford-bunny.obj", "sponza-dabrovic.obj"}) {
