@@ -550,7 +550,6 @@ static void do_chgscn(struct fpg_card *c, const struct fpg_block *unit)
 	sc = &c->scenes[u.slot];
 	c->cur_slot = u.slot;
 	memset(sc, 0, sizeof(*sc));
-	fpg_hsc_drop_slot(&c->hs, u.slot);
 	if (c->timing)
 		fpg_ct_chgscn(c->timing);
 	if (!(u.flags & FPG_SCN_VALID))

@@ -18,6 +18,9 @@
 
 enum { EXT_NODE, EXT_IDX, EXT_VTX };
 
+/* fpg_hsc_prepare compares scene slots with memcmp */
+_Static_assert(sizeof(struct fpg_scene) == 60, "struct fpg_scene has no padding");
+
 /* A node still to copy: its card index, the end of the index range its
  * subtree must stay in, and the copied parent whose above child it is. */
 struct pending {
@@ -332,9 +335,16 @@ void fpg_hsc_prepare(struct fpg_hs_cache *c, const struct fpg_ram *ram,
 		c->dirty_hi = 0;
 	}
 	for (i = 0; i < FPG_SCENE_SLOTS; ++i) {
-		if (!(slot_mask & (1u << i)) || c->tried[i])
+		if (!(slot_mask & (1u << i)))
+			continue;
+		/* a CHGSCN since (struct fpg_scene has no padding) */
+		if (c->tried[i] && memcmp(&c->built_for[i], &scenes[i],
+					  sizeof(scenes[i])))
+			fpg_hsc_drop_slot(c, i);
+		if (c->tried[i])
 			continue;
 		c->slot[i] = fpg_hs_build(ram, &scenes[i]);
+		c->built_for[i] = scenes[i];
 		c->tried[i] = 1;
 	}
 }

@@ -69,12 +69,14 @@ int fpg_hs_overlaps(const struct fpg_host_scene *hs, uint64_t lo,
 
 /*
  * The card's set of copies, one per scene slot, made on demand before a
- * batch and dropped when a CHGSCN, a LOAD into lines they were made from or
- * a reset makes them stale.
+ * batch and dropped when a CHGSCN changes the slot (one that sets the same
+ * parameters again keeps it), a LOAD writes lines it was made from, or a
+ * reset empties the card.
  */
 struct fpg_hs_cache {
 	struct fpg_host_scene *slot[FPG_SCENE_SLOTS];
 	uint8_t tried[FPG_SCENE_SLOTS]; /* built, or found not well formed */
+	struct fpg_scene built_for[FPG_SCENE_SLOTS]; /* the slot it was tried on */
 	uint64_t dirty_lo, dirty_hi;    /* RAM lines written since */
 };
 
