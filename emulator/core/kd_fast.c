@@ -229,7 +229,8 @@ KD_INLINE void tri4_test(const struct fpg_hs_tri *tris, const uint32_t *ids,
 	v4f maxzt, maxxt, maxyt, maxe, deltaz, deltax, deltay, deltae, deltat;
 	v4i ok;
 
-#define LANES4(v, k) ((v4f){ tri->p[v][k], t1->p[v][k], t2->p[v][k], t3->p[v][k] } - r->o[k])
+#define LANES4(v, k) \
+	((v4f){ tri->p[v][k], t1->p[v][k], t2->p[v][k], t3->p[v][k] } - r->o[k])
 	p0x = LANES4(0, kx);
 	p0y = LANES4(0, ky);
 	p0z = LANES4(0, kz);
@@ -395,7 +396,8 @@ KD_INLINE int leaf(struct lane *l, struct fpg_hs_node node)
 					l->res->error = FPG_RAYERR_STEPS;
 					break;
 				}
-				if (!o.ok[k] || !tri4_in_range(&o, k, l->r.tmax))
+				if (!o.ok[k] ||
+				    !tri4_in_range(&o, k, l->r.tmax))
 					continue;
 				l->r.tmax = o.t[k];
 				l->res->hit = 1;
@@ -457,7 +459,7 @@ KD_INLINE int step(struct lane *l)
 			l->res->error = FPG_RAYERR_STACK;
 			return 1;
 		}
-		/* a pushed node is visited later: its line can come meanwhile */
+		/* a pushed node is visited later: its line can come now */
 		__builtin_prefetch(&l->nodes[second]);
 		l->todo[l->pos].node = second;
 		l->todo[l->pos].tmin = tplane;
@@ -485,16 +487,16 @@ KD_INLINE void run(const struct fpg_kd_job *jobs, size_t n)
 	}
 }
 
-/* One copy of run() per instruction set, the best one chosen once. */
+/* One copy of run() per instruction set, the best one chosen at run time. */
 #if defined(__x86_64__) || defined(__i386__)
-__attribute__((target("avx2"))) static void run_avx2(const struct fpg_kd_job *jobs,
-						     size_t n)
+__attribute__((target("avx2")))
+static void run_avx2(const struct fpg_kd_job *jobs, size_t n)
 {
 	run(jobs, n);
 }
 
-__attribute__((target("sse4.1"))) static void run_sse41(const struct fpg_kd_job *jobs,
-							size_t n)
+__attribute__((target("sse4.1")))
+static void run_sse41(const struct fpg_kd_job *jobs, size_t n)
 {
 	run(jobs, n);
 }

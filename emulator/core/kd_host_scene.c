@@ -19,7 +19,7 @@
 enum { EXT_NODE, EXT_IDX, EXT_VTX };
 
 /* fpg_hsc_prepare compares scene slots with memcmp */
-_Static_assert(sizeof(struct fpg_scene) == 60, "struct fpg_scene has no padding");
+_Static_assert(sizeof(struct fpg_scene) == 60, "fpg_scene has no padding");
 
 /* A node still to copy: its card index, the end of the index range its
  * subtree must stay in, and the copied parent whose above child it is. */
@@ -227,7 +227,7 @@ static int walk(struct builder *b)
 				return 0;
 			continue;
 		}
-		/* nested ranges: [index + 1, above) below, [above, end) above */
+		/* nested: [index + 1, above) below, [above, end) above */
 		if (!((uint64_t)n.above_child > p.index + 1 &&
 		      (uint64_t)n.above_child < p.end))
 			return 0;
