@@ -8,7 +8,8 @@
 // against its own scalar reference path, two threads against one, the
 // one-ray call over the traversal) to OUTDIR/rows/kdintersect.csv.
 // One-thread figures are thread CPU time, so that other load on the machine
-// stretches them less; threads=2 against 1 is wall time, best of three.
+// stretches them less, and the headline ones the best of three runs taken in
+// turns; threads=2 against 1 is wall time, best of three.
 // usage: fpgray-bench [OUTDIR]   (default: the current directory)
 #include <time.h>
 
@@ -55,8 +56,9 @@ struct ModelRun {
 // kd_path FPG_KD_PATH_FAST (today's) or FPG_KD_PATH_REFERENCE (the oracle).
 // One ray goes first, alone: on the fast path it makes the host-side copy
 // of the scene (once per upload), which the timed batch then uses. The
-// batch runs twice and the second is timed: the first touches the card's
-// fresh output buffer pages, a cost of this bench's 2^24-block buffer.
+// batch runs three times and the last is timed: the output buffer (a ring
+// of twice the batch) has then been touched all round, so the timed run
+// pays no page faults for fresh memory (costly on a virtual machine).
 ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
                      unsigned kd_path = FPG_KD_PATH_FAST, unsigned threads = 1)
 {
@@ -64,7 +66,7 @@ ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay>
     fpg_card_config_default(&cfg);
     cfg.threads = threads;
     cfg.kd_path = kd_path;
-    cfg.outbuf_blocks = 1u << 24;
+    cfg.outbuf_blocks = 2 * uint32_t(rays.size()) + 16;
     fpg_card *card = fpg_card_new(&cfg, 0);
     fpg_chgscn scn;
     auto img = cs.image(1, &scn);
@@ -96,8 +98,10 @@ ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay>
     }
     fpg_card_read(card, run.out.data(), 1);  // overwritten by the batch
     run.first_ray_ms = 1e3 * (cpu_now() - f0);
-    fpg_card_write(card, in.data(), in.size());
-    fpg_card_read(card, run.out.data(), run.out.size());
+    for (int warm = 0; warm < 2; ++warm) {
+        fpg_card_write(card, in.data(), in.size());
+        fpg_card_read(card, run.out.data(), run.out.size());
+    }
     const double c0 = cpu_now();
     auto t0 = Clock::now();
     fpg_card_write(card, in.data(), in.size());
@@ -233,9 +237,20 @@ static int run(const std::string &out)
                 std::memcpy(api[i].dir, rays[i].d, 12);
                 api[i].tmax = rays[i].tmax;
             }
-            const double e1 = embree1(embree, rays), e16 = embree16(embree, rays);
-            const ModelRun fast = model_alone(cs, rays);
-            const ModelRun ref = model_alone(cs, rays, FPG_KD_PATH_REFERENCE);
+            // the headline ratios: best of three, the sides taking turns,
+            // so that a burst of other load on the machine hits all alike
+            double e1 = 0, e16 = 0;
+            ModelRun fast, ref;
+            for (int rep = 0; rep < 3; ++rep) {
+                e1 = std::max(e1, embree1(embree, rays));
+                e16 = std::max(e16, embree16(embree, rays));
+                ModelRun f = model_alone(cs, rays);
+                if (f.cpu_rate > fast.cpu_rate)
+                    fast = std::move(f);
+                ModelRun r = model_alone(cs, rays, FPG_KD_PATH_REFERENCE);
+                if (r.cpu_rate > ref.cpu_rate)
+                    ref = std::move(r);
+            }
             if (fast.out.size() != ref.out.size() ||
                 std::memcmp(fast.out.data(), ref.out.data(), fast.out.size() * 16) != 0)
                 throw std::runtime_error(what + ": the fast path answered differently from the "
@@ -272,6 +287,8 @@ static int run(const std::string &out)
             std::printf("\n");
             // issue 12 target 2: a one-ray call costs at most 1 us over the
             // traversal (a's time per ray)
+            for (int rep = 0; rep < 2; ++rep)  // best of three, as a is
+                one_ray = std::max(one_ray, library(dev, sc, api, 1));
             const double over = 1e6 / one_ray - 1e6 / a;
             std::printf("  one-ray call: %.3f us per ray, %.3f us over the traversal (target <= 1)\n",
                         1e6 / one_ray, over);
