@@ -190,38 +190,31 @@ PathsAgree compare_paths(const CardImage &img, const std::vector<inIntersectRay>
 
 class EveryMesh : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(EveryMesh, FastPathHashesAsTheReferenceOnTheSahTree)
+// One test per mesh (ctest runs each in a process of its own, which builds
+// the mesh's trees and rays again): the SAH tree in both modes, each of the
+// kernels the run-time choice may take (not only this machine's best), and
+// the median tree in both modes.
+TEST_P(EveryMesh, FastPathHashesAsTheReference)
 {
     const Case &c = scene_case(GetParam());
     for (fpg_kd_mode mode : {FPG_KD_NEAREST, FPG_KD_ANY}) {
         const PathsAgree a = compare_paths(c.sah, c.rays, mode);
-        EXPECT_EQ(a.differ, 0u);
-        EXPECT_EQ(a.fast_hash, a.ref_hash);
+        EXPECT_EQ(a.differ, 0u) << "SAH tree, mode " << mode;
+        EXPECT_EQ(a.fast_hash, a.ref_hash) << "SAH tree, mode " << mode;
         EXPECT_GT(a.hits * 10, a.rays) << "the rays must mostly hit for the test to mean much";
         RecordProperty(mode == FPG_KD_ANY ? "any_hash" : "nearest_hash",
                        std::to_string(a.ref_hash));
     }
-}
-
-// every kernel the run-time choice may take, not just this machine's best
-TEST_P(EveryMesh, EveryKernelHashesAsTheReference)
-{
-    const Case &c = scene_case(GetParam());
     const char *isas[] = {"generic", "sse4.1", "avx2"};
     for (const char *isa : isas) {
         const PathsAgree a = compare_paths(c.sah, c.rays, FPG_KD_NEAREST, isa);
         EXPECT_EQ(a.differ, 0u) << isa;
         EXPECT_EQ(a.fast_hash, a.ref_hash) << isa;
     }
-}
-
-TEST_P(EveryMesh, FastPathHashesAsTheReferenceOnTheMedianTree)
-{
-    const Case &c = scene_case(GetParam());
     for (fpg_kd_mode mode : {FPG_KD_NEAREST, FPG_KD_ANY}) {
         const PathsAgree a = compare_paths(c.median, c.rays, mode);
-        EXPECT_EQ(a.differ, 0u);
-        EXPECT_EQ(a.fast_hash, a.ref_hash);
+        EXPECT_EQ(a.differ, 0u) << "median tree, mode " << mode;
+        EXPECT_EQ(a.fast_hash, a.ref_hash) << "median tree, mode " << mode;
     }
 }
 
