@@ -23,6 +23,7 @@
 #include "kd_fast.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 
 #include "geometry_impl.h"
@@ -526,20 +527,26 @@ static const char *pick(run_fn *fn)
 	return "generic";
 }
 
+static pthread_once_t picked = PTHREAD_ONCE_INIT;
+static run_fn best_fn;
+static const char *best_isa;
+
+static void pick_best(void)
+{
+	best_isa = pick(&best_fn);
+}
+
 void fpg_kd_fast_run(const struct fpg_kd_job *jobs, size_t n)
 {
-	run_fn fn;
-
-	/* cheap enough per batch of rays, and free of shared state */
-	pick(&fn);
-	fn(jobs, n);
+	/* once per process: worker threads call this at the same time */
+	pthread_once(&picked, pick_best);
+	best_fn(jobs, n);
 }
 
 const char *fpg_kd_fast_isa(void)
 {
-	run_fn fn;
-
-	return pick(&fn);
+	pthread_once(&picked, pick_best);
+	return best_isa;
 }
 
 int fpg_kd_fast_run_isa(const char *isa, const struct fpg_kd_job *jobs,
@@ -550,7 +557,7 @@ int fpg_kd_fast_run_isa(const char *isa, const struct fpg_kd_job *jobs,
 	if (!strcmp(isa, "generic"))
 		fn = run_generic;
 #if defined(__x86_64__) || defined(__i386__)
-	__builtin_cpu_init();
+	pthread_once(&picked, pick_best); /* __builtin_cpu_init() done */
 	if (!strcmp(isa, "sse4.1") && __builtin_cpu_supports("sse4.1"))
 		fn = run_sse41;
 	if (!strcmp(isa, "avx2") && __builtin_cpu_supports("avx2"))
