@@ -62,6 +62,9 @@ struct in_flight {
 struct batch_stats {
 	uint64_t rays;
 	uint64_t ray_errors;
+	/* a cache line each: workers count every ray, and two counters in
+	 * one line would bounce it between the cores on every ray */
+	char pad[48];
 };
 
 struct fpg_card {
