@@ -46,8 +46,17 @@ double cpu_now()
     return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
+// the whole process' CPU time: every worker thread's share
+double process_cpu_now()
+{
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 struct ModelRun {
     double cpu_rate = 0, wall_rate = 0;  // rays per second
+    double process_cpu_rate = 0;        // rays per second of all threads' CPU time
     double first_ray_ms = 0;            // the scene's first ray: the host-side copy is made
     std::vector<fpg_block> out;         // the answers, to compare paths
 };
@@ -102,25 +111,33 @@ ModelRun model_alone(const fpgray::CompiledScene &cs, const std::vector<TestRay>
         fpg_card_write(card, in.data(), in.size());
         fpg_card_read(card, run.out.data(), run.out.size());
     }
-    const double c0 = cpu_now();
+    const double c0 = cpu_now(), p0 = process_cpu_now();
     auto t0 = Clock::now();
     fpg_card_write(card, in.data(), in.size());
     fpg_card_read(card, run.out.data(), run.out.size());
     run.wall_rate = double(rays.size()) / secs(t0);
     run.cpu_rate = double(rays.size()) / (cpu_now() - c0);
+    run.process_cpu_rate = double(rays.size()) / (process_cpu_now() - p0);
     fpg_card_free(card);
     return run;
 }
 
 // the best of three runs alternating between the two thread counts, so a
 // burst of other load hits both alike
+// *cpu1, *cpu2: the same in rays per second of the process' CPU time; their
+// ratio is the work the second thread adds (1: none), which a loaded
+// machine measures where it cannot measure the wall-time gain
 double threads_ratio(const fpgray::CompiledScene &cs, const std::vector<TestRay> &rays,
-                     double *one, double *two)
+                     double *one, double *two, double *cpu1, double *cpu2)
 {
-    *one = *two = 0;
+    *one = *two = *cpu1 = *cpu2 = 0;
     for (int rep = 0; rep < 3; ++rep) {
-        *one = std::max(*one, model_alone(cs, rays, FPG_KD_PATH_FAST, 1).wall_rate);
-        *two = std::max(*two, model_alone(cs, rays, FPG_KD_PATH_FAST, 2).wall_rate);
+        const ModelRun a = model_alone(cs, rays, FPG_KD_PATH_FAST, 1);
+        const ModelRun b = model_alone(cs, rays, FPG_KD_PATH_FAST, 2);
+        *one = std::max(*one, a.wall_rate);
+        *two = std::max(*two, b.wall_rate);
+        *cpu1 = std::max(*cpu1, a.process_cpu_rate);
+        *cpu2 = std::max(*cpu2, b.process_cpu_rate);
     }
     return *two / *one;
 }
@@ -268,10 +285,13 @@ static int run(const std::string &out)
                       "embree rtcIntersect1", e1 / 1e6});
             rows.add({"kdintersect", what, "model KdINT Mrays/s (1 thread)", a / 1e6, "Mrays/s",
                       "model scalar reference path", ref.cpu_rate / 1e6});
-            double one = 0, two = 0;
-            const double scale = threads_ratio(cs, rays, &one, &two);
-            std::printf("  (a) emu threads=2: %.2f Mrays/s, %.2fx threads=1 (%.2f; wall time)\n",
-                        two / 1e6, scale, one / 1e6);
+            double one = 0, two = 0, cpu1 = 0, cpu2 = 0;
+            const double scale = threads_ratio(cs, rays, &one, &two, &cpu1, &cpu2);
+            std::printf("  (a) emu threads=2: %.2f Mrays/s, %.2fx threads=1 (%.2f; wall time); "
+                        "per CPU second of the process %.2fx threads=1\n",
+                        two / 1e6, scale, one / 1e6, cpu2 / cpu1);
+            rows.add({"kdintersect", what, "model KdINT Mrays per process CPU s, threads=2",
+                      cpu2 / 1e6, "Mrays/s", "threads=1", cpu1 / 1e6});
             rows.add({"kdintersect", what, "model KdINT Mrays/s, threads=2 (wall)", two / 1e6,
                       "Mrays/s", "threads=1 (wall)", one / 1e6});
             std::printf("  (b) library, rays/batch:");
