@@ -1,7 +1,8 @@
 # The card's clock (docs/timing.md): the cycle model's speed in make bench,
-# and the validation against the thesis' tables on its pbrt-v3 scenes.
+# the validation against the thesis' tables on its pbrt-v3 scenes, and the
+# make test stage test-timing (a timed card through QEMU and the driver).
 # The model's tests are in test_core (ctest, make test's test-host and
-# test-asan stages); nothing here is a make test stage.
+# test-asan stages), the QEMU device's in test-qemu.
 TIMING_OUT   := $(BUILD)/timing
 EXPLORE      := $(RELEASE)/examples/tools/fpgray-explore
 DUMP         := $(RELEASE)/examples/tools/fpgray-dump
@@ -39,3 +40,19 @@ validate-timing: build
 	    --designs $(VALIDATE_DESIGNS) --sweep 1,8,64,128,256,512,1024 --batches 100 \
 	    --csv $(TIMING_OUT)/$$s-$$k.csv --plot $(TIMING_OUT)/$$s-$$k.png || exit 1; \
 	done; done
+
+# The card's clock through QEMU and the driver: a guest with a timed card
+# (design=1ILs) and an untimed one; sysfs timing/ and the registers against
+# the in-process card model (tests/vm/guest/70-timing-sysfs.sh). The qtest
+# of design= and the timing registers runs in test-qemu.
+TIMING_VM_DUMP := $(TIMING_OUT)/vm-dump
+TIMING_GUEST   := $(DRIVER_KO) $(RELEASE)/tests/vm/fpgray-timing-check
+.PHONY: test-timing
+test-timing: driver
+	rm -rf $(TIMING_VM_DUMP) && mkdir -p $(TIMING_OUT)
+	$(DUMP) --mesh $(SCENES_DIR)/teapot.obj --size 32x32 --out $(TIMING_VM_DUMP) > /dev/null
+	FPGRAY_VM_DIRS=$(abspath $(TIMING_VM_DUMP)) tests/vm/boot.sh $(BUILD) timing \
+	  "-device fpgray,design=1ILs -device fpgray" \
+	  $(G)/10-driver-load.sh tests/vm/guest/70-timing-sysfs.sh -- $(TIMING_GUEST)
+
+TEST_STAGES += test-timing

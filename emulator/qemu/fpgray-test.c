@@ -1136,10 +1136,272 @@ static void test_abort_reports_aborted(void)
     card_close(c);
 }
 
+/* ------------------------------------------------------------------ */
+/* the card's clock: design= and the timing registers (docs/timing.md) */
+/* ------------------------------------------------------------------ */
+
+#define NTM (FPG_REG_TM_LAST - FPG_REG_TM_BASE + 1)
+
+/* What fpgray-qtest-timing computed on the in-process card model. */
+typedef struct TimingExpect {
+    gchar *file;
+    const uint32_t *after_batch, *picks, *after_reset;
+    uint32_t npicks;
+} TimingExpect;
+
+static bool timing_expect_load(TimingExpect *e)
+{
+    const char *path = getenv("FPGRAY_QTEST_TIMING");
+    gsize len = 0;
+    const uint32_t *w;
+
+    if (!path || !g_file_get_contents(path, &e->file, &len, NULL)) {
+        return false;
+    }
+    w = (const uint32_t *)e->file;
+    g_assert_cmpuint(len, >=, 12);
+    g_assert_cmphex(w[0], ==, 0x54545146u);
+    g_assert_cmpuint(w[1], ==, NTM);
+    e->npicks = w[2];
+    g_assert_cmpuint(len, ==, 4 * (3 + 2 * NTM + 9 * e->npicks));
+    e->after_batch = w + 3;
+    e->picks = e->after_batch + NTM;
+    e->after_reset = e->picks + 9 * e->npicks;
+    return true;
+}
+
+/* The qtest data's scene loaded and its rays run as one KdINT batch. */
+static uint32_t timing_scene_batch(Card *c)
+{
+    gchar *file = NULL;
+    gsize len = 0;
+    uint32_t hdr[4], *load;
+    struct fpg_chgscn scn;
+    const uint8_t *p;
+    void *out;
+
+    g_assert(g_file_get_contents(getenv("FPGRAY_QTEST_DATA"), &file, &len,
+                                 NULL));
+    memcpy(hdr, file, 16);
+    p = (const uint8_t *)file + 16;
+    memcpy(&scn, p, sizeof(scn));
+    p += sizeof(scn);
+    load = g_malloc0((size_t)(hdr[1] + 1) * 16);
+    load[0] = hdr[3] - 1;
+    memcpy(load + 4, p, (size_t)hdr[1] * 16);
+    p += (size_t)hdr[1] * 16;
+    dma_setup(c);
+    transfer(c, FPG_CMD(FPG_OP_LOAD, hdr[1] + 1), 0, load, 1, 0, 0, NULL);
+    transfer(c, FPG_CMD(FPG_OP_CHGSCN, 1), 0, &scn, 4, 0, 0, NULL);
+    out = g_malloc0((size_t)hdr[2] * 16);
+    transfer(c, FPG_CMD(FPG_OP_KDINT, hdr[2]), 0, p, 2, 1, 1, out);
+    g_free(out);
+    g_free(load);
+    g_free(file);
+    return hdr[2];
+}
+
+/* Every timing word, read in word order (CYCLES_LO latches CYCLES_HI),
+ * equal to the in-process card's; with `but_selection` all but RAY_SELECT
+ * and the selected ray's RAY_OPS. */
+static void timing_words_equal(Card *c, const uint32_t *expect,
+                               const char *when, bool but_selection)
+{
+    uint32_t i;
+
+    for (i = 0; i < NTM; i++) {
+        uint32_t got = reg(c, FPG_REG_TM_BASE + i);
+
+        if (but_selection && FPG_REG_TM_BASE + i >= FPG_REG_TM_RAY_SELECT &&
+            FPG_REG_TM_BASE + i < FPG_REG_TM_RAY_OPS + 8) {
+            continue;
+        }
+
+        if (got != expect[i]) {
+            g_test_message("%s: word %u: device 0x%x, in-process card 0x%x",
+                           when, FPG_REG_TM_BASE + i, got, expect[i]);
+        }
+        g_assert_cmphex(got, ==, expect[i]);
+    }
+}
+
+static void timing_ray_ops_equal(Card *c, const uint32_t *pick)
+{
+    uint32_t k;
+
+    g_assert_cmpuint(reg(c, FPG_REG_TM_RAY_SELECT), ==, pick[0]);
+    for (k = 0; k < 8; k++) {
+        g_assert_cmphex(reg(c, FPG_REG_TM_RAY_OPS + k), ==, pick[1 + k]);
+    }
+}
+
+/*
+ * -device fpgray,design=1ILs: after a batch of the teapot's rays every
+ * FPG_REG_TM_* word equals the in-process card model's for the same
+ * transfers; the per-ray counts of selected rays; after a reset command
+ * at once (the snapshot's visible effect) and once the worker confirmed it.
+ */
+static void test_timing_registers(void)
+{
+    TimingExpect e = { 0 };
+    uint32_t nrays, k;
+    Card *c;
+
+    if (!getenv("FPGRAY_QTEST_DATA") || !timing_expect_load(&e)) {
+        g_test_skip("FPGRAY_QTEST_DATA or FPGRAY_QTEST_TIMING not set");
+        return;
+    }
+    c = card_open(",design=1ILs");
+    /* before any ray: timed, the statistics of an "s" design, table 5.1's
+     * one traversal and one intersection instance; no cycles yet */
+    g_assert_cmphex(reg(c, FPG_REG_TM_STATUS), ==,
+                    FPG_TM_STATUS_TIMED | FPG_TM_STATUS_STATS |
+                    1u << FPG_TM_STATUS_TRAV_SHIFT |
+                    1u << FPG_TM_STATUS_ISECT_SHIFT);
+    g_assert_cmpuint(reg(c, FPG_REG_TM_CYCLES_LO), ==, 0);
+    nrays = timing_scene_batch(c);
+    timing_words_equal(c, e.after_batch, "after the batch", false);
+    /* FPGRayIF takes a ray every 2 cycles (thesis 5.2): a bound of its own */
+    g_assert_cmpuint(reg(c, FPG_REG_TM_LAST_KD), >=, 2 * (nrays - 1));
+    g_assert_cmpuint(reg(c, FPG_REG_TM_LAST_CYCLES), >,
+                     reg(c, FPG_REG_TM_LAST_KD));
+    for (k = 0; k < e.npicks; k++) {
+        const uint32_t *pick = e.picks + 9 * k;
+
+        wr32(c, FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT), pick[0]);
+        timing_ray_ops_equal(c, pick);
+    }
+    wr32(c, FPG_RST_RESET, FPG_RESET_KEY);
+    g_assert_cmphex(rd32(c, FPG_RST_RESET), ==, FPG_RESET_ACK);
+    timing_words_equal(c, e.after_reset, "right after the reset", false);
+    nop_works(c);
+    timing_words_equal(c, e.after_reset, "after the reset, confirmed", false);
+    g_free(e.file);
+    card_close(c);
+}
+
+/*
+ * RAY_SELECT while the worker is busy (a delayed completion): each RAY_OPS
+ * word answers the empty word or the newly selected ray's count, never the
+ * previously selected ray's, and the new ray's once the worker is done.
+ */
+static void test_timing_select_while_busy(void)
+{
+    TimingExpect e = { 0 };
+    const uint32_t *was, *pick;
+    uint32_t s, k, empty = 0;
+    Card *c;
+
+    if (!getenv("FPGRAY_QTEST_DATA") || !timing_expect_load(&e)) {
+        g_test_skip("FPGRAY_QTEST_DATA or FPGRAY_QTEST_TIMING not set");
+        return;
+    }
+    g_assert_cmpuint(e.npicks, >=, 2);
+    was = e.picks;
+    pick = e.picks + 9;
+    /* the two rays' counts differ, or a stale answer could not be seen */
+    g_assert(memcmp(was + 1, pick + 1, 8 * 4) != 0);
+    c = card_open(",design=1ILs,fault-delay-us=20000");
+    timing_scene_batch(c);
+    wr32(c, FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT), was[0]);
+    timing_ray_ops_equal(c, was);
+    qtest_memset(c->qts, IN_BUF, 0, FPG_DMA_PERIOD_BYTES); /* NOPs */
+    s = post(c, true, IN_BUF, FPG_DMA_PERIOD_BYTES, 0);
+    g_usleep(5 * 1000); /* the worker holds the card in the delay */
+    wr32(c, FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT), pick[0]);
+    g_assert_cmpuint(reg(c, FPG_REG_TM_RAY_SELECT), ==, pick[0]);
+    for (k = 0; k < 8; k++) {
+        uint32_t v = reg(c, FPG_REG_TM_RAY_OPS + k);
+
+        if (v == FPG_EMPTY_WORD) {
+            empty++;
+        } else {
+            g_assert_cmphex(v, ==, pick[1 + k]);
+        }
+    }
+    g_test_message("%u of 8 RAY_OPS words not ready while busy", empty);
+    g_assert(wait_done(c, true, s) & FPG_DONE_VALID);
+    timing_ray_ops_equal(c, pick);
+    timing_words_equal(c, e.after_batch, "after the delayed NOPs", true);
+    g_free(e.file);
+    card_close(c);
+}
+
+/* Untimed (the default) and a design without statistics ("3I"). */
+static void test_timing_untimed_and_plain(void)
+{
+    Card *c = card_open(NULL);
+    uint32_t w;
+
+    wr32(c, FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT), 3);
+    nop_works(c);
+    for (w = FPG_REG_TM_BASE; w <= FPG_REG_TM_LAST; w++) {
+        g_assert_cmphex(reg(c, w), ==, FPG_EMPTY_WORD);
+    }
+    card_close(c);
+
+    c = card_open(",design=3I");
+    g_assert_cmphex(reg(c, FPG_REG_TM_STATUS), ==,
+                    FPG_TM_STATUS_TIMED | 3u << FPG_TM_STATUS_TRAV_SHIFT |
+                    1u << FPG_TM_STATUS_ISECT_SHIFT);
+    if (getenv("FPGRAY_QTEST_DATA")) {
+        timing_scene_batch(c);
+        g_assert_cmpuint(reg(c, FPG_REG_TM_LAST_CYCLES), >, 0);
+        g_assert_cmpuint(reg(c, FPG_REG_TM_CYCLES_LO), ==,
+                         reg(c, FPG_REG_TM_LAST_CYCLES));
+        g_assert_cmpuint(reg(c, FPG_REG_TM_CYCLES_HI), ==, 0);
+    }
+    wr32(c, FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT), 3);
+    for (w = FPG_REG_TM_LAST_KD; w <= FPG_REG_TM_LAST; w++) {
+        g_assert_cmphex(reg(c, w), ==, FPG_EMPTY_WORD);
+    }
+    card_close(c);
+}
+
+/* A design the card does not know is refused with the reason. */
+static void test_timing_bad_design(void)
+{
+    static const char *const bad[][2] = {
+        { "5Is", "5Is" },
+        { "custom,frobs=1", "frobs" },
+        { "custom,traversal=0", "traversal" },
+    };
+    QTestState *qts = qtest_init("-L /usr/share/seabios -L /usr/share/qemu "
+                                 "-nodefaults -machine pc -m 256M");
+    QDict *r;
+    uint32_t i;
+
+    for (i = 0; i < ARRAY_SIZE(bad); i++) {
+        const char *desc;
+
+        r = qtest_qmp(qts, "{'execute': 'device_add', 'arguments': {"
+                      "'driver': 'fpgray', 'id': 'bad', 'design': %s}}",
+                      bad[i][0]);
+        g_assert(qdict_haskey(r, "error"));
+        desc = qdict_get_str(qdict_get_qdict(r, "error"), "desc");
+        g_test_message("design=%s: %s", bad[i][0], desc);
+        g_assert(strstr(desc, "design"));
+        g_assert(strstr(desc, bad[i][1]));
+        qobject_unref(r);
+    }
+    r = qtest_qmp(qts, "{'execute': 'device_add', 'arguments': {"
+                  "'driver': 'fpgray', 'id': 'ok', 'design': "
+                  "'custom,traversal=4,intersect=1,cache=256,stacks=128'}}");
+    g_assert(qdict_haskey(r, "return"));
+    qobject_unref(r);
+    qtest_quit(qts);
+}
+
 int main(int argc, char **argv)
 {
     g_test_init(&argc, &argv, NULL);
     qtest_add_func("/fpgray/identity", test_identity);
+    qtest_add_func("/fpgray/timing/registers", test_timing_registers);
+    qtest_add_func("/fpgray/timing/select-while-busy",
+                   test_timing_select_while_busy);
+    qtest_add_func("/fpgray/timing/untimed-and-plain",
+                   test_timing_untimed_and_plain);
+    qtest_add_func("/fpgray/timing/bad-design", test_timing_bad_design);
     qtest_add_func("/fpgray/reset", test_reset);
     qtest_add_func("/fpgray/load-store", test_load_store);
     qtest_add_func("/fpgray/full-duplex", test_full_duplex);

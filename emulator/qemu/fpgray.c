@@ -32,6 +32,7 @@
 
 #include "qemu/osdep.h"
 #include "qemu/units.h"
+#include "qemu/cutils.h"
 #include "qemu/log.h"
 #include "qemu/main-loop.h"
 #include "qemu/module.h"
@@ -47,6 +48,7 @@
 #include "qom/object.h"
 
 #include "fpgray_core/fpgray_card.h"
+#include "fpgray_core/timing_design.h"
 
 #define TYPE_FPGRAY "fpgray"
 OBJECT_DECLARE_SIMPLE_TYPE(FPGRayState, FPGRAY)
@@ -62,6 +64,9 @@ OBJECT_DECLARE_SIMPLE_TYPE(FPGRayState, FPGRAY)
 #define FPGRAY_MAX_DELAY_US (10 * 1000 * 1000)
 #define FPGRAY_NREGS (FPG_REG_LAST - FPG_REG_WORD_BASE + 1)
 #define REG_IDX(word) ((word) - FPG_REG_WORD_BASE)
+/* the timing registers (design=, docs/timing.md): a block of their own */
+#define FPGRAY_NTM (FPG_REG_TM_LAST - FPG_REG_TM_BASE + 1)
+#define TM_IDX(word) ((word) - FPG_REG_TM_BASE)
 #define DESC_ID(dd) (((dd).ctrl & FPG_DESC_ID_MASK) >> FPG_DESC_ID_SHIFT)
 /* ctrl bits 15..1 are reserved */
 #define FPG_DESC_CTRL_RSVD (~(FPG_DESC_ID_MASK | FPG_DESC_IRQ))
@@ -100,6 +105,7 @@ typedef struct FPGRayOp {
 /* The card registers as the guest sees them (published by the worker). */
 typedef struct FPGRaySnap {
     uint32_t reg[FPGRAY_NREGS];
+    uint32_t tm[FPGRAY_NTM];
     uint32_t wdt_ctrl;
 } FPGRaySnap;
 
@@ -115,6 +121,7 @@ struct FPGRayState {
 
     struct fpg_card *card;
     uint32_t wdt_timeout_ms;
+    bool timed;           /* design= given: the card has its clock */
     FPGRayDma rd, wr;
     uint32_t irq_status, irq_mask;
     QEMUTimer wdt_timer;
@@ -131,6 +138,7 @@ struct FPGRayState {
 
     FPGRaySnap snap;
     uint32_t rays_hi_latch;
+    uint32_t tm_cycles_hi_latch;
     bool reset_ack;
     /* PIO staging of the data window (section 2 of the data sheet) */
     struct fpg_block pio_in, pio_out;
@@ -156,6 +164,7 @@ struct FPGRayState {
     bool prop_hang;
     uint32_t prop_drop_irqs;
     bool prop_corrupt;
+    char *prop_design;    /* the card's clock: NULL or "" = untimed */
 
     /* worker only: one period each; a write descriptor may wait
      * half-filled while read descriptors bring the input it needs */
@@ -603,6 +612,20 @@ static bool fpgray_run_wr(FPGRayState *s)
 /* card registers: the worker's side                                   */
 /* ------------------------------------------------------------------ */
 
+/* The timing registers (hw.h FPG_REG_TM_*) into a snapshot; card_lock
+ * held. An untimed card answers the empty word. CYCLES_LO is read before
+ * CYCLES_HI: the card latches the high word when the low word is read. */
+static void fpgray_snap_tm(FPGRayState *s, FPGRaySnap *sn)
+{
+    uint32_t i;
+
+    for (i = 0; i < FPGRAY_NTM; i++) {
+        sn->tm[i] = s->timed ?
+            fpg_card_read_register(s->card, FPG_REG_TM_BASE + i) :
+            FPG_EMPTY_WORD;
+    }
+}
+
 /*
  * Read every register of the card; with card_lock held. Reading FINISHED
  * finishes the rays in flight: without `finish` it keeps the value it had.
@@ -617,6 +640,7 @@ static void fpgray_snap_take(FPGRayState *s, FPGRaySnap *sn, bool finish)
         }
         sn->reg[i] = fpg_card_read_register(s->card, FPG_REG_WORD_BASE + i);
     }
+    fpgray_snap_tm(s, sn);
     sn->wdt_ctrl = fpg_card_mmio_read(s->card, FPG_RST_WDT_CTRL);
 }
 
@@ -808,6 +832,35 @@ static void fpgray_push_op(FPGRayState *s, const FPGRayOp *op)
     qemu_cond_broadcast(&s->cond);
 }
 
+/* What a reset leaves in the timing registers: the counters and
+ * statistics start over, the design and its fetchers stay. */
+static void fpgray_snap_tm_reset(FPGRayState *s)
+{
+    uint32_t *t = s->snap.tm, w;
+
+    s->tm_cycles_hi_latch = 0;
+    if (!s->timed) {
+        return;
+    }
+    t[TM_IDX(FPG_REG_TM_CYCLES_LO)] = 0;
+    t[TM_IDX(FPG_REG_TM_CYCLES_HI)] = 0;
+    t[TM_IDX(FPG_REG_TM_LAST_CYCLES)] = 0;
+    if (!(t[TM_IDX(FPG_REG_TM_STATUS)] & FPG_TM_STATUS_STATS)) {
+        return; /* the rest is the empty word on a design without "s" */
+    }
+    for (w = FPG_REG_TM_LAST_KD; w <= FPG_REG_TM_RAY_SELECT; w++) {
+        if (w != FPG_REG_TM_FETCHERS) {
+            t[TM_IDX(w)] = 0;
+        }
+    }
+    for (w = 0; w < 8; w++) {
+        t[TM_IDX(FPG_REG_TM_RAY_OPS) + w] = FPG_EMPTY_WORD; /* no batch */
+    }
+    for (w = 0; w < t[TM_IDX(FPG_REG_TM_FETCHERS)] && w < 64; w++) {
+        t[TM_IDX(FPG_REG_TM_FETCHER) + w] &= ~FPG_TM_FETCHER_RATE_MASK;
+    }
+}
+
 /* What a reset leaves in the registers (the worker confirms it later). */
 static void fpgray_snap_reset(FPGRayState *s, bool power)
 {
@@ -826,6 +879,7 @@ static void fpgray_snap_reset(FPGRayState *s, bool power)
         s->snap.wdt_ctrl = 0;
     }
     r[REG_IDX(FPG_REG_STATUS)] = s->snap.wdt_ctrl ? FPG_STATUS_WDT_ENABLED : 0;
+    fpgray_snap_tm_reset(s);
 }
 
 /* Drop what a reset voids: queued card writes and the PIO staging. */
@@ -896,6 +950,14 @@ static uint32_t fpgray_card_mmio_read(FPGRayState *s, uint32_t offset)
         }
         return s->snap.reg[REG_IDX(word)];
     }
+    if (word >= FPG_REG_TM_BASE && word <= FPG_REG_TM_LAST) {
+        if (word == FPG_REG_TM_CYCLES_LO) {
+            s->tm_cycles_hi_latch = s->snap.tm[TM_IDX(FPG_REG_TM_CYCLES_HI)];
+        } else if (word == FPG_REG_TM_CYCLES_HI) {
+            return s->tm_cycles_hi_latch;
+        }
+        return s->snap.tm[TM_IDX(word)];
+    }
     switch (offset) {
     case FPG_RST_RESET:
         if (s->reset_ack) {
@@ -910,6 +972,32 @@ static uint32_t fpgray_card_mmio_read(FPGRayState *s, uint32_t offset)
     default:
         return FPG_EMPTY_WORD;
     }
+}
+
+/*
+ * TM_RAY_SELECT, the timing registers' one writable word (an "s" design
+ * only). On an idle card the selected ray's counts are there at once; while
+ * the worker is busy the write is queued and RAY_OPS answers the empty word
+ * until the worker has applied it, never the previous ray's counts.
+ */
+static void fpgray_select_ray(FPGRayState *s, const FPGRayOp *op)
+{
+    uint32_t *t = s->snap.tm, w;
+
+    if (!s->timed || !(t[TM_IDX(FPG_REG_TM_STATUS)] & FPG_TM_STATUS_STATS)) {
+        return; /* the card ignores it */
+    }
+    if (!fpgray_has_ops(s) && !qemu_mutex_trylock(&s->card_lock)) {
+        fpg_card_mmio_write(s->card, op->offset, op->value);
+        fpgray_snap_tm(s, &s->snap);
+        qemu_mutex_unlock(&s->card_lock);
+        return;
+    }
+    t[TM_IDX(FPG_REG_TM_RAY_SELECT)] = op->value;
+    for (w = 0; w < 8; w++) {
+        t[TM_IDX(FPG_REG_TM_RAY_OPS) + w] = FPG_EMPTY_WORD;
+    }
+    fpgray_push_op(s, op);
 }
 
 static void fpgray_card_mmio_write(FPGRayState *s, uint32_t offset,
@@ -948,6 +1036,9 @@ static void fpgray_card_mmio_write(FPGRayState *s, uint32_t offset,
         return;
     case FPG_RST_WDT_ALIVE:
         fpgray_push_op(s, &op);
+        return;
+    case FPG_REG_OFFSET(FPG_REG_TM_RAY_SELECT):
+        fpgray_select_ray(s, &op);
         return;
     default:
         return;
@@ -1206,6 +1297,22 @@ static void fpgray_realize(PCIDevice *pdev, Error **errp)
         return;
     }
     fpg_card_config_default(&cfg);
+    s->timed = s->prop_design && s->prop_design[0];
+    if (s->timed) {
+        struct fpg_design d;
+        char why[160];
+
+        if (strlen(s->prop_design) >= sizeof(cfg.design)) {
+            error_setg(errp, "fpgray: design is longer than %zu characters",
+                       sizeof(cfg.design) - 1);
+            return;
+        }
+        if (fpg_design_parse(s->prop_design, &d, why, sizeof(why))) {
+            error_setg(errp, "fpgray: design=%s: %s", s->prop_design, why);
+            return;
+        }
+        pstrcpy(cfg.design, sizeof(cfg.design), s->prop_design);
+    }
     cfg.functions = s->prop_functions;
     cfg.ram_lines = (uint64_t)s->prop_ram_mib * MiB / 16;
     cfg.outbuf_blocks = s->prop_outbuf;
@@ -1328,6 +1435,9 @@ static Property fpgray_properties[] = {
     DEFINE_PROP_BOOL("fault-hang", FPGRayState, prop_hang, false),
     DEFINE_PROP_UINT32("fault-drop-irqs", FPGRayState, prop_drop_irqs, 0),
     DEFINE_PROP_BOOL("fault-corrupt", FPGRayState, prop_corrupt, false),
+    /* the card's clock: a thesis table 5.1 design or "custom,key=value..."
+     * (docs/timing.md; on the command line the commas are doubled) */
+    DEFINE_PROP_STRING("design", FPGRayState, prop_design),
     DEFINE_PROP_END_OF_LIST(),
 };
 

@@ -95,8 +95,8 @@ typedef uint64_t fpg_u64;
 
 /*
  * The card's clock (docs/timing.md): registers of a timed card (a design
- * given by the in-process card's emu:design= option; the QEMU device is
- * untimed). An untimed card reads them as the empty word.
+ * given by the in-process card's emu:design= option or the QEMU device's
+ * design= property). An untimed card reads them as the empty word.
  * FPG_REG_TM_STATUS and the cycle counters exist on every timed design; the
  * rest only on the thesis' "s" designs (statistics, thesis 5.3.1-5.3.2),
  * else the empty word. Averages are in 1/100 cycle, rates in 1/100 percent;

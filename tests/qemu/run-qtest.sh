@@ -7,9 +7,12 @@ build=${1:-build}
 qemu_dir=$build/qemu
 data=$build/qemu/qtest-teapot.bin
 "$build/release/tests/qemu/fpgray-qtest-data" ../shared/scenes/teapot.obj "$data" >/dev/null
+# the timing registers design=1ILs must show: the in-process card, same rays
+timing=$build/qemu/qtest-teapot-1ILs.bin
+"$build/release/tests/qemu/fpgray-qtest-timing" "$data" 1ILs "$timing" >/dev/null
 log=$build/qemu/qtest.log
 set +e
-QTEST_QEMU_BINARY=$qemu_dir/qemu-system-x86_64 FPGRAY_QTEST_DATA=$data \
+QTEST_QEMU_BINARY=$qemu_dir/qemu-system-x86_64 FPGRAY_QTEST_DATA=$data FPGRAY_QTEST_TIMING=$timing \
   timeout 600 "$qemu_dir/fpgray-test" --tap > "$log" 2>&1
 rc=$?
 set -e
