@@ -110,6 +110,7 @@ FPGRAY_TM_ATTR(max_in_flight, FPG_REG_TM_IN_FLIGHT, false);
 FPGRAY_TM_ATTR(newray_stalls, FPG_REG_TM_NEWRAY_STALLS, false);
 FPGRAY_TM_ATTR(stack_stalls, FPG_REG_TM_STACK_STALLS, false);
 FPGRAY_TM_ATTR(fetch_stalls, FPG_REG_TM_FETCH_STALLS, false);
+FPGRAY_TM_ATTR(overflows, FPG_REG_TM_OVERFLOWS, false);
 
 static ssize_t design_show(struct device *dev, struct device_attribute *attr,
 			   char *buf)
@@ -182,6 +183,7 @@ static struct attribute *fpgray_timing_attrs[] = {
 	&dev_attr_newray_stalls.attr,
 	&dev_attr_stack_stalls.attr,
 	&dev_attr_fetch_stalls.attr,
+	&dev_attr_overflows.attr,
 	&dev_attr_fetchers.attr,
 	NULL,
 };

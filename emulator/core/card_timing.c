@@ -274,6 +274,9 @@ int fpg_ct_read_register(struct fpg_card_timing *ct, uint32_t word,
 	case FPG_REG_TM_RAY_SELECT:
 		*val = ct->select;
 		break;
+	case FPG_REG_TM_OVERFLOWS:
+		*val = sat32(s.overflows);
+		break;
 	default:
 		if (word >= FPG_REG_TM_RAY_OPS && word < FPG_REG_TM_RAY_OPS + 8) {
 			const struct fpg_tm_opcounts *o;

@@ -61,6 +61,8 @@ void fpg_design_default(struct fpg_design *d)
 	d->waitbuf = 4;
 	d->uniquewaitbuf = 4;
 	d->newray_buffer = 256;
+	d->stall_buffer = 256;
+	d->stall_buffer_prims = 512;
 	d->begin_return_index = 0;  /* NUM_INNERNODES / 2 */
 	d->nfp_fetchers = 1;
 	d->statistics = 0;
@@ -112,6 +114,8 @@ static const struct key keys[] = {
 	K("waitbuf", waitbuf, 1, 4096),
 	K("uniquewaitbuf", uniquewaitbuf, 1, 4096),
 	K("newray", newray_buffer, 1, 1u << 20),
+	K("stallbuf", stall_buffer, 1, 1u << 24),
+	K("stallbuf_prims", stall_buffer_prims, 1, 1u << 24),
 	K("beginreturn", begin_return_index, 0, FPG_TM_MAX_INSTANCES - 1),
 	K("nfp", nfp_fetchers, 1, FPG_TM_MAX_INSTANCES),
 	K("stats", statistics, 0, 1),

@@ -31,6 +31,12 @@ struct fpg_design {
 	uint32_t waitbuf;            /* NUM_BUFFERELEM_*AD: waitbuffer entries */
 	uint32_t uniquewaitbuf;      /* NUM_BUFFERELEM_*UA: uniquewaitbuffer entries */
 	uint32_t newray_buffer;      /* NUM_BUFFERELEM_NEWRAYBUFFER */
+	/* stalling buffers without flow control (thesis 5.1: 256 entries,
+	 * 512 before the primitive and primitive-index fetchers; 4.3.4:
+	 * kdmemmerger "issues no ready signal"): a request beyond them is
+	 * an overflow, counted, never dropped (results never change) */
+	uint32_t stall_buffer;       /* before node fetchers, kdmemmerger ports */
+	uint32_t stall_buffer_prims; /* before kdprimitivefetcher, kdprimindicesfetcher */
 	uint32_t begin_return_index; /* BEGINRETURNINDX */
 	uint32_t nfp_fetchers;       /* node fetchers at the end of the intersection path */
 	int statistics;              /* an "s" design: the statistics registers exist */

@@ -160,6 +160,7 @@ struct fetcher {
 	int blocked;         /* a request waits for room (only an event frees it) */
 	uint64_t next_ready; /* earliest ready time in the waitbuffer */
 	uint32_t out_to;     /* kdleaf of a pif, slot of a pf, element of an nf */
+	uint32_t in_cap;     /* its stalling buffer (no flow control) */
 };
 
 struct fpg_timing {
@@ -358,6 +359,10 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 		fpg_timing_free(t);
 		return NULL;
 	}
+	for (i = 0; i < t->nfet; ++i)
+		t->f[i].in_cap = t->f[i].st.kind == FPG_TM_PF ||
+				 t->f[i].st.kind == FPG_TM_PIF ?
+				 d->stall_buffer_prims : d->stall_buffer;
 	t->arb_lock = -1;
 	return t;
 }
@@ -466,6 +471,18 @@ static void push(struct fpg_timing *t, struct queue *q, uint32_t v)
 {
 	if (q_push(q, v))
 		t->oom = 1;
+}
+
+/* Into a fetcher's stalling buffer. Nothing upstream waits for room (the
+ * hardware's buffers there have no ready signal): a request that finds it
+ * full would be lost on the card; here it is counted and kept. */
+static void fetcher_push(struct fpg_timing *t, struct fetcher *f, uint32_t tok)
+{
+	if (f->in.n >= f->in_cap)
+		f->st.overflows++;
+	push(t, &f->in, tok);
+	if (f->in.n > f->st.max_queue)
+		f->st.max_queue = f->in.n;
 }
 
 static const struct fpg_kd_op *op_of(const struct fpg_timing *t, uint32_t tok)
@@ -644,8 +661,14 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 			f->u[i].key = key;
 			f->u[i].left = f->lines;
 			f->un++;
-			for (i = 0; i < f->lines; ++i)
+			for (i = 0; i < f->lines; ++i) {
+				/* kdmemmerger's port buffer (4.3.4) */
+				if (f->req.n >= t->d.stall_buffer)
+					f->st.overflows++;
 				push(t, &f->req, (uint32_t)us);
+			}
+			if (f->req.n > f->st.max_ram_queue)
+				f->st.max_ram_queue = f->req.n;
 		}
 		w->hit = 0;
 		w->uslot = us;
@@ -905,10 +928,10 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		if (!op_of(t, e->tok))
 			finish(t, e->tok, now);
 		else
-			push(t, &t->f[t->f_nf + e->arg].in, e->tok);
+			fetcher_push(t, &t->f[t->f_nf + e->arg], e->tok);
 		break;
 	case D_FETCH_IN:
-		push(t, &t->f[e->arg].in, e->tok);
+		fetcher_push(t, &t->f[e->arg], e->tok);
 		break;
 	case D_FETCH_RESP:
 		fetcher_response(t, &t->f[e->arg], e->arg, e->tok, now);
@@ -1234,8 +1257,10 @@ void fpg_timing_stats(const struct fpg_timing *t, struct fpg_tm_stats *s)
 	s->window_raw_sum = t->win_raw_sum;
 	s->window_out_sum = t->win_out_sum;
 	/* a snapshot the caller reads; the model itself does not change */
-	for (k = 0; k < t->nfet; ++k)
+	for (k = 0; k < t->nfet; ++k) {
 		((struct fpg_timing *)t)->fst[k] = t->f[k].st;
+		s->overflows += t->f[k].st.overflows;
+	}
 	s->fetchers = t->nfet;
 	s->fetcher = t->fst;
 }

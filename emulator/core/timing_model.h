@@ -74,6 +74,10 @@ struct fpg_tm_fetcher_stats {
 	uint64_t hit_latency_sum, hit_count;   /* accept -> data, cache hits */
 	uint64_t ram_latency_sum, ram_count;   /* accept -> data, from RAM */
 	uint64_t input_stalls;            /* cycles a request waited: buffers full */
+	/* the stalling buffer before the fetcher and its kdmemmerger port
+	 * buffer (5.1, 4.3.4): most entries held, requests beyond capacity */
+	uint32_t max_queue, max_ram_queue;
+	uint64_t overflows;
 };
 
 struct fpg_tm_stats {
@@ -86,6 +90,7 @@ struct fpg_tm_stats {
 	uint64_t window_raw_sum;  /* sum of done - enter, last 2048 rays */
 	uint64_t window_out_sum;  /* sum of out - enter, last 2048 rays */
 	uint64_t max_in_flight;
+	uint64_t overflows;       /* requests beyond a stalling buffer (all fetchers) */
 	uint32_t fetchers;
 	const struct fpg_tm_fetcher_stats *fetcher;  /* [fetchers] */
 };

@@ -856,6 +856,7 @@ static void fpgray_snap_tm_reset(FPGRayState *s)
     for (w = 0; w < 8; w++) {
         t[TM_IDX(FPG_REG_TM_RAY_OPS) + w] = FPG_EMPTY_WORD; /* no batch */
     }
+    t[TM_IDX(FPG_REG_TM_OVERFLOWS)] = 0;
     for (w = 0; w < t[TM_IDX(FPG_REG_TM_FETCHERS)] && w < 64; w++) {
         t[TM_IDX(FPG_REG_TM_FETCHER) + w] &= ~FPG_TM_FETCHER_RATE_MASK;
     }

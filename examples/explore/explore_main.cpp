@@ -62,6 +62,7 @@ struct Row {
     double kd_krs = 0, pcie_krs = 0, out_krs = 0;
     double hit = 0, latency = 0, cache_lat = 0, ram_lat = 0;
     uint32_t in_flight = 0;
+    uint32_t overflows = 0;  // requests beyond a stalling buffer (data lost on the card)
 };
 
 std::vector<std::string> split_designs(const std::string &s)
@@ -208,8 +209,8 @@ int main(int argc, char **argv)
         double sim_seconds = 0;
         uint64_t sim_rays = 0;
         if (!quiet)
-            std::printf("\n%-12s %8s %12s %12s %10s %12s\n", "design", "rays/b", "kr/s kdint",
-                        "kr/s +PCIe", "hit %", "latency");
+            std::printf("\n%-12s %8s %12s %12s %10s %12s %10s\n", "design", "rays/b", "kr/s kdint",
+                        "kr/s +PCIe", "hit %", "latency", "overflows");
         for (const std::string &design : designs) {
             for (size_t b : sweep) {
                 // a fresh card per point, as a freshly configured FPGA; the
@@ -241,10 +242,11 @@ int main(int argc, char **argv)
                 r.cache_lat = s.cache_latency;
                 r.ram_lat = s.ram_latency;
                 r.in_flight = s.max_in_flight;
+                r.overflows = dev.read_register(FPG_REG_TM_OVERFLOWS);
                 rows.push_back(r);
                 if (!quiet)
-                    std::printf("%-12s %8zu %12.1f %12.1f %10.1f %12.1f\n", design.c_str(), b,
-                                r.kd_krs, r.pcie_krs, r.hit, r.latency);
+                    std::printf("%-12s %8zu %12.1f %12.1f %10.1f %12.1f %10u\n", design.c_str(), b,
+                                r.kd_krs, r.pcie_krs, r.hit, r.latency, r.overflows);
             }
         }
         std::printf("simulated %llu rays in %.2f s of CPU time: %.0f rays/s on one core "
@@ -258,11 +260,11 @@ int main(int argc, char **argv)
                 cli.die("cannot write " + csv);
             f << "design,rays_per_batch,krays_per_s_kdintersect,krays_per_s_with_pcie,"
                  "hit_rate_pct,avg_latency_cycles,cache_latency_cycles,ram_latency_cycles,"
-                 "max_rays_in_flight\n";
+                 "max_rays_in_flight,overflows\n";
             for (const Row &r : rows)
                 f << '"' << r.design << "\"," << r.batch << ',' << r.kd_krs << ',' << r.pcie_krs
                   << ',' << r.hit << ',' << r.latency << ',' << r.cache_lat << ',' << r.ram_lat
-                  << ',' << r.in_flight << '\n';
+                  << ',' << r.in_flight << ',' << r.overflows << '\n';
             if (!f)
                 cli.die("cannot write " + csv);
         }

@@ -111,6 +111,8 @@ typedef uint64_t fpg_u64;
  * last 2048 requests. RAY_SELECT: index of a ray in the last batch; RAY_OPS:
  * 8 words for it: t, i, nf, nfp, pf, l, c (thesis 5.3.4) and its latency in
  * cycles. FETCHER: one word per fetcher (up to 64), FPG_TM_FETCHER_* fields.
+ * OVERFLOWS: requests that found a stalling buffer without flow control full
+ * (thesis 5.1, 4.3.4; the hardware would lose them), since reset.
  */
 #define FPG_REG_TM_BASE          131136u
 #define FPG_REG_TM_STATUS        131136u /* FPG_TM_STATUS_* */
@@ -131,7 +133,8 @@ typedef uint64_t fpg_u64;
 #define FPG_REG_TM_RAY_SELECT    131151u /* RW */
 #define FPG_REG_TM_RAY_OPS       131152u /* 8 words */
 #define FPG_REG_TM_FETCHER       131160u /* 64 words */
-#define FPG_REG_TM_LAST          (FPG_REG_TM_FETCHER + 63u)
+#define FPG_REG_TM_OVERFLOWS     131224u /* requests beyond a stalling buffer */
+#define FPG_REG_TM_LAST          FPG_REG_TM_OVERFLOWS
 
 #define FPG_TM_STATUS_TIMED      (1u << 0)
 #define FPG_TM_STATUS_STATS      (1u << 1)  /* an "s" design */

@@ -302,6 +302,65 @@ TEST(TimingCache, ALookupBeforeTheDataReturnsStillFindsTheOldEntry)
     EXPECT_GT(hits, 0u);
 }
 
+// ---------------------------------------------------------------- overflows
+
+const fpg_tm_fetcher_stats *primitive_fetcher(fpg_timing *t)
+{
+    fpg_tm_stats s;
+    fpg_timing_stats(t, &s);
+    for (uint32_t k = 0; k < s.fetchers; ++k)
+        if (s.fetcher[k].kind == FPG_TM_PF)
+            return &s.fetcher[k];
+    return nullptr;
+}
+
+TEST(TimingOverflow, StallingBufferBeforeThePrimitiveFetcher)
+{
+    // root-leaf rays, one distinct triangle each, no cache, one ray a
+    // cycle: the primitive fetcher's stalling buffer gets a triangle a
+    // cycle but kdmemmerger forwards one RAM line a cycle and a triangle is
+    // three, so at most one triangle leaves it every 3 cycles (plus the 4 of
+    // its waitbuffer): after n rays it holds at least n - n/3 - 40. Nothing
+    // upstream waits for it (thesis 5.1, 4.3.4): past its capacity every
+    // request is an overflow, and the timing does not change.
+    const uint32_t n = 1500;
+    std::vector<std::vector<fpg_kd_op>> rays;
+    for (uint32_t i = 0; i < n; ++i)
+        rays.push_back({op(FPG_KDOP_LEAF, 0, 1), op(FPG_KDOP_TRI, i, 1)});
+    auto with = [&](uint32_t cap, BatchRun *r) {
+        fpg_design d = design(("custom,input_cycles=1,cache=0,stallbuf_prims=" +
+                               std::to_string(cap)).c_str());
+        Model m(d);
+        *r = run(m.t, rays);
+        const fpg_tm_fetcher_stats *pf = primitive_fetcher(m.t);
+        EXPECT_NE(pf, nullptr);
+        return pf ? *pf : fpg_tm_fetcher_stats{};
+    };
+    BatchRun unbounded, at512, atmax, below;
+    const fpg_tm_fetcher_stats big = with(1u << 24, &unbounded);
+    const uint32_t most = big.max_queue;
+    EXPECT_EQ(big.overflows, 0u);
+    EXPECT_GE(most, n - n / 3 - 40);
+    EXPECT_LE(most, n);
+
+    const fpg_tm_fetcher_stats s512 = with(512, &at512);
+    EXPECT_GE(s512.overflows, most - 512u);  // every length from 512 up was pushed onto
+    EXPECT_LE(s512.overflows, n - 512u);
+    EXPECT_EQ(with(most, &atmax).overflows, 0u);
+    EXPECT_GE(with(most - 1, &below).overflows, 1u);
+    for (uint32_t i = 0; i < n; ++i)
+        ASSERT_EQ(at512.times[i].done, unbounded.times[i].done) << "ray " << i;
+
+    // the default design, a batch that fits: nothing overflows
+    BatchRun small;
+    fpg_design d = design("1I");
+    Model m(d);
+    small = run(m.t, std::vector<std::vector<fpg_kd_op>>(rays.begin(), rays.begin() + 256));
+    fpg_tm_stats st;
+    fpg_timing_stats(m.t, &st);
+    EXPECT_EQ(st.overflows, 0u);
+}
+
 // ---------------------------------------------------------------- designs
 
 TEST(TimingDesign, EveryTable51DesignByName)

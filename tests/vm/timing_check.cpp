@@ -84,6 +84,7 @@ void check_sysfs(const std::string &dir, const std::vector<uint32_t> &w, const s
         {"newray_stalls", plain(at(w, FPG_REG_TM_NEWRAY_STALLS))},
         {"stack_stalls", plain(at(w, FPG_REG_TM_STACK_STALLS))},
         {"fetch_stalls", plain(at(w, FPG_REG_TM_FETCH_STALLS))},
+        {"overflows", plain(at(w, FPG_REG_TM_OVERFLOWS))},
     };
     for (const auto &f : files) {
         const std::string got = slurp(dir + "/" + f.file);

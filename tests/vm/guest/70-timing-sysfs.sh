@@ -16,5 +16,5 @@ done
 [ -z "$(ls "$untimed/timing" 2>/dev/null)" ] || { echo "$untimed/timing not empty"; exit 1; }
 echo "PASS the untimed card ($untimed) shows no timing files"
 cat "$timed/timing/design"
-fpgray-timing-check "$dir/mesh.bin" "$dir/secondary.rays" 1ILs 1 1 "$timed/timing" \
+fpgray-timing-check "$dir/mesh.bin" "$dir/primary.rays" 1ILs 1 1 "$timed/timing" \
   "/dev/$(basename "$timed")"
