@@ -56,3 +56,25 @@ test-timing: driver
 	  $(G)/10-driver-load.sh tests/vm/guest/70-timing-sysfs.sh -- $(TIMING_GUEST)
 
 TEST_STAGES += test-timing
+
+# docs/timing.md's validation on pbrt-v3's own ray dumps (make test-pbrt
+# writes them; the rays pbrt traced, in its order, as the thesis' dumps):
+# the thesis' protocol (5.2) of 10,000 batches each starting one ray after
+# the previous at 64 rays/batch; at 1024 every 10th of those batches (the
+# same range of rays, 1/10 of the simulation). About 15 minutes a scene on
+# a loaded 2-core machine.
+PBRT_DUMPS   := $(BUILD)/pbrt/dumps/pbrt-card
+PBRT_DESIGNS := 1Is,1ILs,1IXLs,2Is,1I,1ILSLs,3I
+.PHONY: validate-timing-pbrt
+validate-timing-pbrt: build
+	@for s in bathroom coffee-splash; do \
+	  test -f $(PBRT_DUMPS)/$$s/intersect.rays || { echo "no $(PBRT_DUMPS)/$$s: make test-pbrt first"; exit 1; }; done
+	mkdir -p $(TIMING_OUT)/pbrt
+	for s in bathroom coffee-splash; do \
+	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --designs $(PBRT_DESIGNS) --sweep 64 --batches 10000 --stride 1 \
+	    --csv $(TIMING_OUT)/pbrt/$$s-64.csv || exit 1; \
+	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --designs $(PBRT_DESIGNS) --sweep 1024 --batches 1000 --stride 10 \
+	    --csv $(TIMING_OUT)/pbrt/$$s-1024.csv || exit 1; \
+	done
