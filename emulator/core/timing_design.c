@@ -76,6 +76,7 @@ void fpg_design_default(struct fpg_design *d)
 	d->lat_cache_hit = 3;
 	d->lat_ram = 18;
 	d->ram_ports = 2;
+	d->ram_interval = 1;
 	d->merger_per_cycle = 1;
 	d->in_cycles_per_ray = 2;
 	d->out_cycles_per_ray = 1;
@@ -129,6 +130,7 @@ static const struct key keys[] = {
 	K("hit_latency", lat_cache_hit, 1, FPG_TM_MAX_LATENCY),
 	K("ram_latency", lat_ram, 1, FPG_TM_MAX_LATENCY),
 	K("ram_ports", ram_ports, 1, 16),
+	K("ram_interval", ram_interval, 1, 1000),
 	K("merger_rate", merger_per_cycle, 1, 16),
 	K("input_cycles", in_cycles_per_ray, 1, 1000),
 	K("output_cycles", out_cycles_per_ray, 1, 1000),

@@ -51,6 +51,9 @@ struct fpg_design {
 	uint32_t lat_cache_hit;      /* kdcachedfetcher hit: 3 */
 	uint32_t lat_ram;            /* DDR3 through the controller: 18 */
 	uint32_t ram_ports;          /* kdmemmerger RAM ports: 2 */
+	uint32_t ram_interval;       /* cycles between two requests one RAM port
+				      * accepts: 1 (the thesis gives no figure;
+				      * a what-if for a slower DDR3 controller) */
 	uint32_t merger_per_cycle;   /* requests kdmemmerger forwards per cycle: 1 */
 	uint32_t in_cycles_per_ray;  /* FPGRayIF input: 2 blocks a ray, 1 a cycle */
 	uint32_t out_cycles_per_ray; /* FPGRayIF output: 1 block a ray */

@@ -195,6 +195,7 @@ struct fpg_timing {
 	int arb_lock_multi;
 	uint32_t arb_rr;
 	uint32_t merger_rr, ram_rr;
+	uint64_t port_free[16];    /* a RAM port takes its next request then */
 	uint64_t in_flight;
 	int stack_blocked, feed_blocked;
 
@@ -788,6 +789,13 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 		tried++;
 		if (!f->req.n)
 			continue;
+		if (t->port_free[t->ram_rr] > now) {
+			/* the port is busy: the request waits in its buffer */
+			if (t->merger_rr-- == 0)
+				t->merger_rr = t->nfet - 1;
+			break;
+		}
+		t->port_free[t->ram_rr] = now + t->d.ram_interval;
 		at(t, now + t->d.lat_ram, D_FETCH_RESP, fi, 0, q_pop(&f->req));
 		if (++t->ram_rr == t->d.ram_ports)
 			t->ram_rr = 0;
@@ -1095,6 +1103,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		t->rs[i].slot = rays[i].slot;
 	}
 	t->oom = 0;
+	memset(t->port_free, 0, sizeof(t->port_free));
 	t->stacks_free = t->d.num_stacks;
 	t->in_prep = 0;
 	t->in_flight = 0;

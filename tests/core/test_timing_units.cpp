@@ -96,6 +96,22 @@ TEST(TimingSingleRay, EmptyCardTakesTheSumOfTheLatencies)
     EXPECT_EQ(warm.times[0].done - warm.times[0].enter, cold_one_leaf_latency(d) - hit_saving);
 }
 
+TEST(TimingSingleRay, BusyRamPortsDelayTheTriangleLines)
+{
+    // kdmemmerger alternates the two RAM ports, one line a cycle: a port
+    // taking a line every 2 cycles changes nothing; every 4 cycles, the
+    // triangle's third line (port 0 again) waits 2 cycles more (by hand:
+    // lines at t, t+1 on ports 0 and 1, then port 0 at t+4 instead of t+2)
+    const uint64_t base = cold_one_leaf_latency(design("1I"));
+    for (uint32_t interval : {1u, 2u, 4u, 6u}) {
+        fpg_design d = design(("1I,ram_interval=" + std::to_string(interval)).c_str());
+        Model m(d);
+        BatchRun r = run(m.t, {one_leaf_ray()});
+        const uint64_t extra = interval > 2 ? interval - 2 : 0;
+        EXPECT_EQ(r.times[0].done - r.times[0].enter, base + extra) << interval;
+    }
+}
+
 TEST(TimingSingleRay, LatenciesAreParameters)
 {
     fpg_design d = design("custom,ram_latency=40,intersect_latency=100,innernode_latency=20");
