@@ -88,8 +88,11 @@ void fpg_design_default(struct fpg_design *d)
 }
 
 /* Parameters that follow from others unless set explicitly. */
-static void derive(struct fpg_design *d, int bri_set, int nfp_set)
+static void derive(struct fpg_design *d, int bri_set, int nfp_set,
+		   int sync_set)
 {
+	if (!sync_set)
+		d->sync_output = d->num_intersecttri > 1;
 	if (!bri_set)
 		d->begin_return_index = d->num_innernodes / 2;
 	if (!nfp_set)
@@ -119,6 +122,7 @@ static const struct key keys[] = {
 	K("stallbuf_prims", stall_buffer_prims, 1, 1u << 24),
 	K("beginreturn", begin_return_index, 0, FPG_TM_MAX_INSTANCES - 1),
 	K("nfp", nfp_fetchers, 1, FPG_TM_MAX_INSTANCES),
+	K("sync_output", sync_output, 0, 1),
 	K("stats", statistics, 0, 1),
 	K("prepare_latency", lat_prepare, 1, FPG_TM_MAX_LATENCY),
 	K("innernode_latency", lat_innernode, 1, FPG_TM_MAX_LATENCY),
@@ -159,7 +163,7 @@ int fpg_design_parse(const char *spec, struct fpg_design *d, char *err,
 		     size_t errlen)
 {
 	char buf[512], *item, *next;
-	int first = 1, bri_set = 0, nfp_set = 0;
+	int first = 1, bri_set = 0, nfp_set = 0, sync_set = 0;
 	size_t i;
 
 	if (!spec || strlen(spec) >= sizeof(buf))
@@ -227,10 +231,12 @@ int fpg_design_parse(const char *spec, struct fpg_design *d, char *err,
 			bri_set = 1;
 		if (!strcmp(item, "nfp"))
 			nfp_set = 1;
+		if (!strcmp(item, "sync_output"))
+			sync_set = 1;
 		if (strcmp(d->name, "custom") && !strchr(d->name, '+'))
 			strncat(d->name, "+", sizeof(d->name) - strlen(d->name) - 1);
 	}
-	derive(d, bri_set, nfp_set);
+	derive(d, bri_set, nfp_set, sync_set);
 	return fpg_design_check(d, err, errlen);
 }
 

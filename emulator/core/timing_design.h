@@ -39,6 +39,10 @@ struct fpg_design {
 	uint32_t stall_buffer_prims; /* before kdprimitivefetcher, kdprimindicesfetcher */
 	uint32_t begin_return_index; /* BEGINRETURNINDX */
 	uint32_t nfp_fetchers;       /* node fetchers at the end of the intersection path */
+	uint32_t sync_output;        /* SYNC_OUTPUT of the kdprimitivefetchers (4.3.3):
+				      * the primitives of one arbiter cycle leave
+				      * their fetchers together; default 1 with
+				      * more than one intersection instance */
 	int statistics;              /* an "s" design: the statistics registers exist */
 	/* latencies in cycles at 100 MHz (thesis 5.3.1, 5.3.4, 4.3.x) */
 	uint32_t lat_prepare;        /* kdintersect's preparation: 27 */

@@ -81,6 +81,8 @@ struct token {
 	uint32_t op;      /* the trace op this token is about */
 	uint8_t final;    /* last primitive of its leaf */
 	uint8_t port;     /* the intersection slot it took */
+	uint8_t gsize;    /* primitives of its arbiter cycle (SYNC_OUTPUT) */
+	uint32_t group;   /* its arbiter cycle */
 };
 
 struct ray_state {
@@ -161,6 +163,7 @@ struct fetcher {
 	uint64_t next_ready; /* earliest ready time in the waitbuffer */
 	uint32_t out_to;     /* kdleaf of a pif, slot of a pf, element of an nf */
 	uint32_t in_cap;     /* its stalling buffer (no flow control) */
+	uint64_t synced_at;  /* SYNC_OUTPUT: forwarded with its group then */
 };
 
 struct fpg_timing {
@@ -196,6 +199,7 @@ struct fpg_timing {
 	uint32_t arb_rr;
 	uint32_t merger_rr, ram_rr;
 	uint64_t port_free[16];    /* a RAM port takes its next request then */
+	uint32_t arb_cycle;        /* arbiter cycles that sent (SYNC_OUTPUT groups) */
 	uint64_t in_flight;
 	int stack_blocked, feed_blocked;
 
@@ -459,6 +463,8 @@ static uint32_t tok_new(struct fpg_timing *t, uint32_t ray, uint32_t op)
 	t->tk[id].op = op;
 	t->tk[id].final = 0;
 	t->tk[id].port = 0;
+	t->tk[id].gsize = 1;
+	t->tk[id].group = 0;
 	return id;
 }
 
@@ -704,6 +710,65 @@ static void fetcher_emit(struct fpg_timing *t, struct fetcher *f,
 	(void)fi;
 }
 
+static void fetcher_take_head(struct fpg_timing *t, struct fetcher *f,
+			      uint32_t fi, uint64_t now)
+{
+	struct wentry *w = &f->w[0];
+	uint32_t i;
+
+	if (w->hit) {
+		f->st.hit_latency_sum += w->ready - w->accepted;
+		f->st.hit_count++;
+	} else {
+		f->st.ram_latency_sum += w->ready - w->accepted;
+		f->st.ram_count++;
+	}
+	fetcher_emit(t, f, fi, w->tok, now);
+	memmove(w, w + 1, (f->wn - 1) * sizeof(*w));
+	f->wn--;
+	f->next_ready = NEVER;
+	for (i = 0; i < f->wn; ++i)
+		if (f->w[i].ready < f->next_ready)
+			f->next_ready = f->w[i].ready;
+}
+
+/*
+ * SYNC_OUTPUT (4.3.3): the primitive fetchers forward the primitives the
+ * arbiter sent in one cycle together, once every one of them is fetched
+ * (each fetcher is in-order, so a group's primitives are at the heads of
+ * their fetchers in the same order everywhere). Returns 1 if the group
+ * of f's head left.
+ */
+static int sync_output(struct fpg_timing *t, struct fetcher *f, uint64_t now)
+{
+	const struct token *k = &t->tk[f->w[0].tok];
+	uint32_t j, ready = 0;
+
+	for (j = t->f_pf; j < t->nfet; ++j) {
+		const struct fetcher *g = &t->f[j];
+
+		if (g->wn && g->w[0].ready <= now && g->synced_at != now &&
+		    t->tk[g->w[0].tok].group == k->group)
+			ready++;
+	}
+	if (ready < k->gsize)
+		return 0; /* the group's last primitive wakes it (an event) */
+	{
+		const uint32_t group = k->group;
+
+		for (j = t->f_pf; j < t->nfet; ++j) {
+			struct fetcher *g = &t->f[j];
+
+			if (g->wn && g->w[0].ready <= now && g->synced_at != now &&
+			    t->tk[g->w[0].tok].group == group) {
+				fetcher_take_head(t, g, j, now);
+				g->synced_at = now;
+			}
+		}
+	}
+	return 1;
+}
+
 /* Forward ready data: in-order fetchers the head only, one a cycle;
  * out-of-order node fetchers up to two a cycle (the cache port and the
  * RAM port, two kdnodedecode instances, Figure 4.7). */
@@ -715,6 +780,13 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 
 	if (f->next_ready > now)
 		return f->next_ready <= now + 1;
+	if (f->st.kind == FPG_TM_PF && t->d.sync_output) {
+		if (f->synced_at == now)
+			return 1; /* its next head may go next cycle */
+		if (f->w[0].ready > now)
+			return f->w[0].ready <= now + 1;
+		return sync_output(t, f, now);
+	}
 
 	while (i < f->wn && sent < limit) {
 		struct wentry *w = &f->w[i];
@@ -841,6 +913,8 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 	uint32_t slot, tries;
 	int sent = 0;
 
+	uint32_t sent_tok[FPG_TM_MAX_INSTANCES], nsent = 0;
+
 	for (slot = 0; slot < t->d.num_intersecttri; ++slot) {
 		int multi = 0;
 		uint32_t j = 0, tok;
@@ -866,7 +940,16 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 			t->multi_open[j] = !t->tk[tok].final;
 		t->arb_lock = t->tk[tok].final ? -1 : (int)j;
 		at(t, now + 1, D_FETCH_IN, t->f_pf + slot, 0, tok);
+		sent_tok[nsent++] = tok;
 		sent = 1;
+	}
+	/* one group for SYNC_OUTPUT: what left the arbiter in this cycle */
+	if (nsent) {
+		t->arb_cycle++;
+		for (slot = 0; slot < nsent; ++slot) {
+			t->tk[sent_tok[slot]].group = t->arb_cycle;
+			t->tk[sent_tok[slot]].gsize = (uint8_t)nsent;
+		}
 	}
 	/* what it could not send waits for a kdleaf's output: an event */
 	return sent;

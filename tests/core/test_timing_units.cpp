@@ -377,6 +377,49 @@ TEST(TimingOverflow, StallingBufferBeforeThePrimitiveFetcher)
     EXPECT_EQ(st.overflows, 0u);
 }
 
+// ---------------------------------------------------------------- SYNC_OUTPUT
+
+TEST(TimingSyncOutput, OnByDefaultWithSeveralIntersectionInstances)
+{
+    EXPECT_EQ(design("1I").sync_output, 0u);
+    EXPECT_EQ(design("8I2").sync_output, 1u);
+    EXPECT_EQ(design("8I2,sync_output=0").sync_output, 0u);
+}
+
+TEST(TimingSyncOutput, HoldsAGroupUntilItsLastPrimitiveIsFetched)
+{
+    // leaves of 8 primitives behind one index page each (path three); with
+    // two intersection instances the arbiter sends two primitives a cycle.
+    // Slot 0's primitives repeat (cache hits) on odd rays, slot 1's on even
+    // ones; the others are new (RAM). Without SYNC_OUTPUT each fetcher
+    // works through its own queue and the slow fetches of the two slots
+    // overlap; with it every pair leaves together, the slower one's time. With one instance a group is one primitive:
+    // the flag changes nothing.
+    std::vector<std::vector<fpg_kd_op>> rays;
+    for (uint32_t r = 0; r < 64; ++r) {
+        std::vector<fpg_kd_op> t = {op(FPG_KDOP_INNER, 0), op(FPG_KDOP_LEAF, 1, 8)};
+        for (uint32_t p = 0; p < 2; ++p) {
+            t.push_back(op(FPG_KDOP_IDX, 100 + 2 * r + p, 4));
+            for (uint32_t q = 0; q < 4; ++q)
+                t.push_back(op(FPG_KDOP_TRI, q % 2 == r % 2 ? 1000 + 8 * r + 4 * p + q : q, 1));
+        }
+        rays.push_back(t);
+    }
+    auto times = [&](const char *spec) {
+        Model m(design(spec));
+        return run(m.t, rays);
+    };
+    const BatchRun off = times("custom,intersect=2,sync_output=0");
+    const BatchRun on = times("custom,intersect=2,sync_output=1");
+    for (size_t i = 0; i < rays.size(); ++i)
+        EXPECT_GE(on.times[i].done, off.times[i].done) << "ray " << i;
+    EXPECT_GT(on.batch.last_done, off.batch.last_done);
+    const BatchRun one_off = times("custom,sync_output=0");
+    const BatchRun one_on = times("custom,sync_output=1");
+    for (size_t i = 0; i < rays.size(); ++i)
+        EXPECT_EQ(one_on.times[i].done, one_off.times[i].done) << "ray " << i;
+}
+
 // ---------------------------------------------------------------- designs
 
 TEST(TimingDesign, EveryTable51DesignByName)
