@@ -1,7 +1,8 @@
 # The card's clock (docs/timing.md): the cycle model's speed in make bench,
-# and the validation against the thesis' tables on its pbrt-v3 scenes.
+# the validation against the thesis' tables on its pbrt-v3 scenes, and the
+# make test stage test-timing (a timed card through QEMU and the driver).
 # The model's tests are in test_core (ctest, make test's test-host and
-# test-asan stages); nothing here is a make test stage.
+# test-asan stages), the QEMU device's in test-qemu.
 TIMING_OUT   := $(BUILD)/timing
 EXPLORE      := $(RELEASE)/examples/tools/fpgray-explore
 DUMP         := $(RELEASE)/examples/tools/fpgray-dump
@@ -39,3 +40,41 @@ validate-timing: build
 	    --designs $(VALIDATE_DESIGNS) --sweep 1,8,64,128,256,512,1024 --batches 100 \
 	    --csv $(TIMING_OUT)/$$s-$$k.csv --plot $(TIMING_OUT)/$$s-$$k.png || exit 1; \
 	done; done
+
+# The card's clock through QEMU and the driver: a guest with a timed card
+# (design=1ILs) and an untimed one; sysfs timing/ and the registers against
+# the in-process card model (tests/vm/guest/70-timing-sysfs.sh). The qtest
+# of design= and the timing registers runs in test-qemu.
+TIMING_VM_DUMP := $(TIMING_OUT)/vm-dump
+TIMING_GUEST   := $(DRIVER_KO) $(RELEASE)/tests/vm/fpgray-timing-check
+.PHONY: test-timing
+test-timing: driver
+	rm -rf $(TIMING_VM_DUMP) && mkdir -p $(TIMING_OUT)
+	$(DUMP) --mesh $(SCENES_DIR)/teapot.obj --size 32x32 --out $(TIMING_VM_DUMP) > /dev/null
+	FPGRAY_VM_DIRS=$(abspath $(TIMING_VM_DUMP)) tests/vm/boot.sh $(BUILD) timing \
+	  "-device fpgray,design=1ILs -device fpgray" \
+	  $(G)/10-driver-load.sh tests/vm/guest/70-timing-sysfs.sh -- $(TIMING_GUEST)
+
+TEST_STAGES += test-timing
+
+# docs/timing.md's validation on pbrt-v3's own ray dumps (make test-pbrt
+# writes them; the rays pbrt traced, in its order, as the thesis' dumps):
+# the thesis' protocol (5.2) of 10,000 batches each starting one ray after
+# the previous at 64 rays/batch; at 1024 every 10th of those batches (the
+# same range of rays, 1/10 of the simulation). About 15 minutes a scene on
+# a loaded 2-core machine.
+PBRT_DUMPS   := $(BUILD)/pbrt/dumps/pbrt-card
+PBRT_DESIGNS := 1Is,1ILs,1IXLs,2Is,1I,1ILSLs,3I
+.PHONY: validate-timing-pbrt
+validate-timing-pbrt: build
+	@for s in bathroom coffee-splash; do \
+	  test -f $(PBRT_DUMPS)/$$s/intersect.rays || { echo "no $(PBRT_DUMPS)/$$s: make test-pbrt first"; exit 1; }; done
+	mkdir -p $(TIMING_OUT)/pbrt
+	for s in bathroom coffee-splash; do \
+	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --designs $(PBRT_DESIGNS) --sweep 64 --batches 10000 --stride 1 \
+	    --csv $(TIMING_OUT)/pbrt/$$s-64.csv || exit 1; \
+	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --designs $(PBRT_DESIGNS) --sweep 1024 --batches 1000 --stride 10 \
+	    --csv $(TIMING_OUT)/pbrt/$$s-1024.csv || exit 1; \
+	done

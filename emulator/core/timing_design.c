@@ -61,6 +61,8 @@ void fpg_design_default(struct fpg_design *d)
 	d->waitbuf = 4;
 	d->uniquewaitbuf = 4;
 	d->newray_buffer = 256;
+	d->stall_buffer = 256;
+	d->stall_buffer_prims = 512;
 	d->begin_return_index = 0;  /* NUM_INNERNODES / 2 */
 	d->nfp_fetchers = 1;
 	d->statistics = 0;
@@ -74,6 +76,7 @@ void fpg_design_default(struct fpg_design *d)
 	d->lat_cache_hit = 3;
 	d->lat_ram = 18;
 	d->ram_ports = 2;
+	d->ram_interval = 1;
 	d->merger_per_cycle = 1;
 	d->in_cycles_per_ray = 2;
 	d->out_cycles_per_ray = 1;
@@ -85,8 +88,11 @@ void fpg_design_default(struct fpg_design *d)
 }
 
 /* Parameters that follow from others unless set explicitly. */
-static void derive(struct fpg_design *d, int bri_set, int nfp_set)
+static void derive(struct fpg_design *d, int bri_set, int nfp_set,
+		   int sync_set)
 {
+	if (!sync_set)
+		d->sync_output = d->num_intersecttri > 1;
 	if (!bri_set)
 		d->begin_return_index = d->num_innernodes / 2;
 	if (!nfp_set)
@@ -112,8 +118,11 @@ static const struct key keys[] = {
 	K("waitbuf", waitbuf, 1, 4096),
 	K("uniquewaitbuf", uniquewaitbuf, 1, 4096),
 	K("newray", newray_buffer, 1, 1u << 20),
+	K("stallbuf", stall_buffer, 1, 1u << 24),
+	K("stallbuf_prims", stall_buffer_prims, 1, 1u << 24),
 	K("beginreturn", begin_return_index, 0, FPG_TM_MAX_INSTANCES - 1),
 	K("nfp", nfp_fetchers, 1, FPG_TM_MAX_INSTANCES),
+	K("sync_output", sync_output, 0, 1),
 	K("stats", statistics, 0, 1),
 	K("prepare_latency", lat_prepare, 1, FPG_TM_MAX_LATENCY),
 	K("innernode_latency", lat_innernode, 1, FPG_TM_MAX_LATENCY),
@@ -125,6 +134,7 @@ static const struct key keys[] = {
 	K("hit_latency", lat_cache_hit, 1, FPG_TM_MAX_LATENCY),
 	K("ram_latency", lat_ram, 1, FPG_TM_MAX_LATENCY),
 	K("ram_ports", ram_ports, 1, 16),
+	K("ram_interval", ram_interval, 1, 1000),
 	K("merger_rate", merger_per_cycle, 1, 16),
 	K("input_cycles", in_cycles_per_ray, 1, 1000),
 	K("output_cycles", out_cycles_per_ray, 1, 1000),
@@ -153,7 +163,7 @@ int fpg_design_parse(const char *spec, struct fpg_design *d, char *err,
 		     size_t errlen)
 {
 	char buf[512], *item, *next;
-	int first = 1, bri_set = 0, nfp_set = 0;
+	int first = 1, bri_set = 0, nfp_set = 0, sync_set = 0;
 	size_t i;
 
 	if (!spec || strlen(spec) >= sizeof(buf))
@@ -221,10 +231,12 @@ int fpg_design_parse(const char *spec, struct fpg_design *d, char *err,
 			bri_set = 1;
 		if (!strcmp(item, "nfp"))
 			nfp_set = 1;
+		if (!strcmp(item, "sync_output"))
+			sync_set = 1;
 		if (strcmp(d->name, "custom") && !strchr(d->name, '+'))
 			strncat(d->name, "+", sizeof(d->name) - strlen(d->name) - 1);
 	}
-	derive(d, bri_set, nfp_set);
+	derive(d, bri_set, nfp_set, sync_set);
 	return fpg_design_check(d, err, errlen);
 }
 

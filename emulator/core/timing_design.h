@@ -31,8 +31,18 @@ struct fpg_design {
 	uint32_t waitbuf;            /* NUM_BUFFERELEM_*AD: waitbuffer entries */
 	uint32_t uniquewaitbuf;      /* NUM_BUFFERELEM_*UA: uniquewaitbuffer entries */
 	uint32_t newray_buffer;      /* NUM_BUFFERELEM_NEWRAYBUFFER */
+	/* stalling buffers without flow control (thesis 5.1: 256 entries,
+	 * 512 before the primitive and primitive-index fetchers; 4.3.4:
+	 * kdmemmerger "issues no ready signal"): a request beyond them is
+	 * an overflow, counted, never dropped (results never change) */
+	uint32_t stall_buffer;       /* before node fetchers, kdmemmerger ports */
+	uint32_t stall_buffer_prims; /* before kdprimitivefetcher, kdprimindicesfetcher */
 	uint32_t begin_return_index; /* BEGINRETURNINDX */
 	uint32_t nfp_fetchers;       /* node fetchers at the end of the intersection path */
+	uint32_t sync_output;        /* SYNC_OUTPUT of the kdprimitivefetchers (4.3.3):
+				      * the primitives of one arbiter cycle leave
+				      * their fetchers together; default 1 with
+				      * more than one intersection instance */
 	int statistics;              /* an "s" design: the statistics registers exist */
 	/* latencies in cycles at 100 MHz (thesis 5.3.1, 5.3.4, 4.3.x) */
 	uint32_t lat_prepare;        /* kdintersect's preparation: 27 */
@@ -45,6 +55,9 @@ struct fpg_design {
 	uint32_t lat_cache_hit;      /* kdcachedfetcher hit: 3 */
 	uint32_t lat_ram;            /* DDR3 through the controller: 18 */
 	uint32_t ram_ports;          /* kdmemmerger RAM ports: 2 */
+	uint32_t ram_interval;       /* cycles between two requests one RAM port
+				      * accepts: 1 (the thesis gives no figure;
+				      * a what-if for a slower DDR3 controller) */
 	uint32_t merger_per_cycle;   /* requests kdmemmerger forwards per cycle: 1 */
 	uint32_t in_cycles_per_ray;  /* FPGRayIF input: 2 blocks a ray, 1 a cycle */
 	uint32_t out_cycles_per_ray; /* FPGRayIF output: 1 block a ray */

@@ -96,6 +96,22 @@ TEST(TimingSingleRay, EmptyCardTakesTheSumOfTheLatencies)
     EXPECT_EQ(warm.times[0].done - warm.times[0].enter, cold_one_leaf_latency(d) - hit_saving);
 }
 
+TEST(TimingSingleRay, BusyRamPortsDelayTheTriangleLines)
+{
+    // kdmemmerger alternates the two RAM ports, one line a cycle: a port
+    // taking a line every 2 cycles changes nothing; every 4 cycles, the
+    // triangle's third line (port 0 again) waits 2 cycles more (by hand:
+    // lines at t, t+1 on ports 0 and 1, then port 0 at t+4 instead of t+2)
+    const uint64_t base = cold_one_leaf_latency(design("1I"));
+    for (uint32_t interval : {1u, 2u, 4u, 6u}) {
+        fpg_design d = design(("1I,ram_interval=" + std::to_string(interval)).c_str());
+        Model m(d);
+        BatchRun r = run(m.t, {one_leaf_ray()});
+        const uint64_t extra = interval > 2 ? interval - 2 : 0;
+        EXPECT_EQ(r.times[0].done - r.times[0].enter, base + extra) << interval;
+    }
+}
+
 TEST(TimingSingleRay, LatenciesAreParameters)
 {
     fpg_design d = design("custom,ram_latency=40,intersect_latency=100,innernode_latency=20");
@@ -300,6 +316,108 @@ TEST(TimingCache, ALookupBeforeTheDataReturnsStillFindsTheOldEntry)
         if (s.fetcher[k].kind == FPG_TM_PF)
             hits = s.fetcher[k].hits;
     EXPECT_GT(hits, 0u);
+}
+
+// ---------------------------------------------------------------- overflows
+
+const fpg_tm_fetcher_stats *primitive_fetcher(fpg_timing *t)
+{
+    fpg_tm_stats s;
+    fpg_timing_stats(t, &s);
+    for (uint32_t k = 0; k < s.fetchers; ++k)
+        if (s.fetcher[k].kind == FPG_TM_PF)
+            return &s.fetcher[k];
+    return nullptr;
+}
+
+TEST(TimingOverflow, StallingBufferBeforeThePrimitiveFetcher)
+{
+    // root-leaf rays, one distinct triangle each, no cache, one ray a
+    // cycle: the primitive fetcher's stalling buffer gets a triangle a
+    // cycle but kdmemmerger forwards one RAM line a cycle and a triangle is
+    // three, so at most one triangle leaves it every 3 cycles (plus the 4 of
+    // its waitbuffer): after n rays it holds at least n - n/3 - 40. Nothing
+    // upstream waits for it (thesis 5.1, 4.3.4): past its capacity every
+    // request is an overflow, and the timing does not change.
+    const uint32_t n = 1500;
+    std::vector<std::vector<fpg_kd_op>> rays;
+    for (uint32_t i = 0; i < n; ++i)
+        rays.push_back({op(FPG_KDOP_LEAF, 0, 1), op(FPG_KDOP_TRI, i, 1)});
+    auto with = [&](uint32_t cap, BatchRun *r) {
+        fpg_design d = design(("custom,input_cycles=1,cache=0,stallbuf_prims=" +
+                               std::to_string(cap)).c_str());
+        Model m(d);
+        *r = run(m.t, rays);
+        const fpg_tm_fetcher_stats *pf = primitive_fetcher(m.t);
+        EXPECT_NE(pf, nullptr);
+        return pf ? *pf : fpg_tm_fetcher_stats{};
+    };
+    BatchRun unbounded, at512, atmax, below;
+    const fpg_tm_fetcher_stats big = with(1u << 24, &unbounded);
+    const uint32_t most = big.max_queue;
+    EXPECT_EQ(big.overflows, 0u);
+    EXPECT_GE(most, n - n / 3 - 40);
+    EXPECT_LE(most, n);
+
+    const fpg_tm_fetcher_stats s512 = with(512, &at512);
+    EXPECT_GE(s512.overflows, most - 512u);  // every length from 512 up was pushed onto
+    EXPECT_LE(s512.overflows, n - 512u);
+    EXPECT_EQ(with(most, &atmax).overflows, 0u);
+    EXPECT_GE(with(most - 1, &below).overflows, 1u);
+    for (uint32_t i = 0; i < n; ++i)
+        ASSERT_EQ(at512.times[i].done, unbounded.times[i].done) << "ray " << i;
+
+    // the default design, a batch that fits: nothing overflows
+    BatchRun small;
+    fpg_design d = design("1I");
+    Model m(d);
+    small = run(m.t, std::vector<std::vector<fpg_kd_op>>(rays.begin(), rays.begin() + 256));
+    fpg_tm_stats st;
+    fpg_timing_stats(m.t, &st);
+    EXPECT_EQ(st.overflows, 0u);
+}
+
+// ---------------------------------------------------------------- SYNC_OUTPUT
+
+TEST(TimingSyncOutput, OnByDefaultWithSeveralIntersectionInstances)
+{
+    EXPECT_EQ(design("1I").sync_output, 0u);
+    EXPECT_EQ(design("8I2").sync_output, 1u);
+    EXPECT_EQ(design("8I2,sync_output=0").sync_output, 0u);
+}
+
+TEST(TimingSyncOutput, HoldsAGroupUntilItsLastPrimitiveIsFetched)
+{
+    // leaves of 8 primitives behind one index page each (path three); with
+    // two intersection instances the arbiter sends two primitives a cycle.
+    // Slot 0's primitives repeat (cache hits) on odd rays, slot 1's on even
+    // ones; the others are new (RAM). Without SYNC_OUTPUT each fetcher
+    // works through its own queue and the slow fetches of the two slots
+    // overlap; with it every pair leaves together, the slower one's time. With one instance a group is one primitive:
+    // the flag changes nothing.
+    std::vector<std::vector<fpg_kd_op>> rays;
+    for (uint32_t r = 0; r < 64; ++r) {
+        std::vector<fpg_kd_op> t = {op(FPG_KDOP_INNER, 0), op(FPG_KDOP_LEAF, 1, 8)};
+        for (uint32_t p = 0; p < 2; ++p) {
+            t.push_back(op(FPG_KDOP_IDX, 100 + 2 * r + p, 4));
+            for (uint32_t q = 0; q < 4; ++q)
+                t.push_back(op(FPG_KDOP_TRI, q % 2 == r % 2 ? 1000 + 8 * r + 4 * p + q : q, 1));
+        }
+        rays.push_back(t);
+    }
+    auto times = [&](const char *spec) {
+        Model m(design(spec));
+        return run(m.t, rays);
+    };
+    const BatchRun off = times("custom,intersect=2,sync_output=0");
+    const BatchRun on = times("custom,intersect=2,sync_output=1");
+    for (size_t i = 0; i < rays.size(); ++i)
+        EXPECT_GE(on.times[i].done, off.times[i].done) << "ray " << i;
+    EXPECT_GT(on.batch.last_done, off.batch.last_done);
+    const BatchRun one_off = times("custom,sync_output=0");
+    const BatchRun one_on = times("custom,sync_output=1");
+    for (size_t i = 0; i < rays.size(); ++i)
+        EXPECT_EQ(one_on.times[i].done, one_off.times[i].done) << "ray " << i;
 }
 
 // ---------------------------------------------------------------- designs
