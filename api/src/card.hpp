@@ -35,6 +35,9 @@ struct Card {
     // Bumped whenever the card lost its scenes (any reset, seen or done).
     // Written under transfer_lock; read anywhere.
     std::atomic<uint64_t> generation{0};
+    // A device group's whole-call rays running on this card now: a group
+    // sends a small call to an idle card (device_group.cpp).
+    std::atomic<unsigned> group_calls{0};
 
     // Under book_lock; valid for generation table_generation only.
     Slot slots[FPG_SCENE_SLOTS] = {};

@@ -93,7 +93,24 @@ void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t
     };
     std::vector<CardFailure> failures;
     if (n <= kGroupMinChunk) {
-        const size_t k = d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
+        // round robin, but past a card that another thread's call holds:
+        // renderer threads tracing one ray each (the thesis' usage) then
+        // run side by side while a card is free instead of queueing on one
+        const size_t start = d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
+        size_t k = start;
+        for (size_t i = 0; i < cards; ++i) {
+            unsigned idle = 0;
+            if (d.cards[(start + i) % cards]->group_calls.compare_exchange_strong(idle, 1)) {
+                k = (start + i) % cards;
+                break;
+            }
+            if (i + 1 == cards)
+                d.cards[k]->group_calls.fetch_add(1);  // every card busy: wait on ours
+        }
+        struct Release {
+            std::atomic<unsigned> &calls;
+            ~Release() { calls.fetch_sub(1); }
+        } release{d.cards[k]->group_calls};
         try {
             run_part(k, 0, n);
             return;

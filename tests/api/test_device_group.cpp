@@ -16,6 +16,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <thread>
 
 #include "api_helpers.hpp"
 #include "fpgray/FPGRay.h"
@@ -167,6 +168,27 @@ TEST(DeviceGroup, KeepsTheOrderOfEveryRay)
         auto h = group.intersect(s, {k.rays[i]});
         EXPECT_EQ(h[0].hit(), bool(i % 2)) << i;
     }
+}
+
+// Renderer threads tracing one ray per call (the thesis' usage, pbrt's
+// Intersect) share the group: each small call takes an idle card, and every
+// answer still belongs to its own ray.
+TEST(DeviceGroup, OneRayCallsFromSeveralThreadsEachGetTheirOwnAnswer)
+{
+    fpgray::Device group(group_name());
+    fpgray::Scene s = group.upload(quad_at(1));
+    KnownRays k(4000);
+    std::vector<fpgray::Hit> hits(k.rays.size());
+    std::vector<std::thread> threads;
+    const size_t nthreads = 4;
+    for (size_t t = 0; t < nthreads; ++t)
+        threads.emplace_back([&, t] {
+            for (size_t i = t; i < k.rays.size(); i += nthreads)
+                hits[i] = group.intersect(s, {k.rays[i]})[0];
+        });
+    for (auto &th : threads)
+        th.join();
+    k.expect_answers(hits);
 }
 
 TEST(DeviceGroup, JobsSplitAcrossTheCardsToo)
