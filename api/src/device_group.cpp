@@ -93,10 +93,15 @@ void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t
     };
     std::vector<CardFailure> failures;
     if (n <= kGroupMinChunk) {
-        // round robin, but past a card that another thread's call holds:
-        // renderer threads tracing one ray each (the thesis' usage) then
-        // run side by side while a card is free instead of queueing on one
-        const size_t start = d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
+        // the card this thread used last (its scene copy is warm in this
+        // core's caches), else round robin; past a card that another
+        // thread's call holds: renderer threads tracing one ray each (the
+        // thesis' usage) then run side by side, each on a card of its own
+        thread_local const DeviceState *last_group = nullptr;
+        thread_local size_t last_card = 0;
+        const size_t start = last_group == &d
+                                 ? last_card % cards
+                                 : d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
         size_t k = start;
         for (size_t i = 0; i < cards; ++i) {
             unsigned idle = 0;
@@ -107,6 +112,8 @@ void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t
             if (i + 1 == cards)
                 d.cards[k]->group_calls.fetch_add(1);  // every card busy: wait on ours
         }
+        last_group = &d;
+        last_card = k;
         struct Release {
             std::atomic<unsigned> &calls;
             ~Release() { calls.fetch_sub(1); }

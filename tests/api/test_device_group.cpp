@@ -162,7 +162,7 @@ TEST(DeviceGroup, KeepsTheOrderOfEveryRay)
         KnownRays k(n);
         k.expect_answers(group.intersect(s, k.rays));
     }
-    // small calls alternate between the cards: many in a row stay right
+    // many small calls in a row (each on the card the thread used last) stay right
     KnownRays k(64);
     for (size_t i = 0; i < k.rays.size(); ++i) {
         auto h = group.intersect(s, {k.rays[i]});
