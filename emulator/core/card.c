@@ -571,17 +571,7 @@ static void do_chgscn(struct fpg_card *c, const struct fpg_block *unit)
 		count_error(c, FPG_ERR_BAD_SCENE, FPG_ERRCNT_CHGSCN, 1);
 		return;
 	}
-	memcpy(sc->bmin, u.world_min, sizeof(sc->bmin));
-	memcpy(sc->bmax, u.world_max, sizeof(sc->bmax));
-	sc->root_node = u.root_node;
-	sc->root.word0 = u.root_word0;
-	sc->root.flags = u.root_flags;
-	sc->root.word2 = u.root_word2;
-	sc->root.rsvd = 0;
-	sc->node_base = u.node_base;
-	sc->prim_base = u.prim_base;
-	sc->primidx_base = u.primidx_base;
-	sc->valid = 1;
+	fpg_scene_from_chgscn(sc, &u);
 }
 
 static void do_load(struct fpg_card *c, const struct fpg_block *unit)

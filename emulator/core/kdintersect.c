@@ -264,6 +264,21 @@ kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 	}
 }
 
+void fpg_scene_from_chgscn(struct fpg_scene *sc, const struct fpg_chgscn *u)
+{
+	memset(sc, 0, sizeof(*sc));
+	memcpy(sc->bmin, u->world_min, sizeof(sc->bmin));
+	memcpy(sc->bmax, u->world_max, sizeof(sc->bmax));
+	sc->root_node = u->root_node;
+	sc->root.word0 = u->root_word0;
+	sc->root.flags = u->root_flags;
+	sc->root.word2 = u->root_word2;
+	sc->node_base = u->node_base;
+	sc->prim_base = u->prim_base;
+	sc->primidx_base = u->primidx_base;
+	sc->valid = 1;
+}
+
 void fpg_kd_intersect(const struct fpg_ram *ram, const struct fpg_scene *sc,
 		      const struct inIntersectRay *in, enum fpg_kd_mode mode,
 		      struct fpg_kd_result *res)

@@ -31,6 +31,10 @@ struct fpg_scene {
 	uint32_t node_base, prim_base, primidx_base;
 };
 
+/* The slot a CHGSCN sets: its bounds, root and bases, valid. It checks
+ * nothing (the card validates the CHGSCN before, tests set their own). */
+void fpg_scene_from_chgscn(struct fpg_scene *sc, const struct fpg_chgscn *u);
+
 enum fpg_kd_mode {
 	FPG_KD_NEAREST = 0,  /* KdINT, KdINTB */
 	FPG_KD_ANY = 1,      /* KdOCC: pbrt's IntersectP */

@@ -42,16 +42,7 @@ int main()
     std::memcpy(&ram[first], lines.data(), lines.size() * sizeof(fpg_block));
     const fpg_ram r{ram.data(), ram.size()};
     fpg_scene sc{};
-    sc.valid = 1;
-    std::memcpy(sc.bmin, scn.world_min, sizeof(sc.bmin));
-    std::memcpy(sc.bmax, scn.world_max, sizeof(sc.bmax));
-    sc.root_node = scn.root_node;
-    sc.root.word0 = scn.root_word0;
-    sc.root.flags = scn.root_flags;
-    sc.root.word2 = scn.root_word2;
-    sc.node_base = scn.node_base;
-    sc.prim_base = scn.prim_base;
-    sc.primidx_base = scn.primidx_base;
+    fpg_scene_from_chgscn(&sc, &scn);
 
     auto trace = [&](const std::vector<fpgtest::TestRay> &rays, std::vector<fpg_kd_trace> &tr,
                      std::vector<fpgtest::RefHit> *hits) {

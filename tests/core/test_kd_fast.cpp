@@ -104,17 +104,7 @@ struct Ram {
     {
         std::memset(lines.data(), 0, lines.size() * sizeof(fpg_block));
         std::memcpy(&lines[img.first_line], img.lines.data(), img.lines.size() * 16);
-        const fpg_chgscn &u = img.scn;
-        sc.valid = 1;
-        std::memcpy(sc.bmin, u.world_min, sizeof(sc.bmin));
-        std::memcpy(sc.bmax, u.world_max, sizeof(sc.bmax));
-        sc.root_node = u.root_node;
-        sc.root.word0 = u.root_word0;
-        sc.root.flags = u.root_flags;
-        sc.root.word2 = u.root_word2;
-        sc.node_base = u.node_base;
-        sc.prim_base = u.prim_base;
-        sc.primidx_base = u.primidx_base;
+        fpg_scene_from_chgscn(&sc, &img.scn);
     }
     fpg_ram ram() const { return fpg_ram{lines.data(), lines.size()}; }
 };

@@ -60,16 +60,7 @@ const SceneCase &scene_case(const std::string &name)
 fpg_scene scene_of(const CardImage &img)
 {
     fpg_scene sc{};
-    sc.valid = 1;
-    std::memcpy(sc.bmin, img.scn.world_min, sizeof(sc.bmin));
-    std::memcpy(sc.bmax, img.scn.world_max, sizeof(sc.bmax));
-    sc.root_node = img.scn.root_node;
-    sc.root.word0 = img.scn.root_word0;
-    sc.root.flags = img.scn.root_flags;
-    sc.root.word2 = img.scn.root_word2;
-    sc.node_base = img.scn.node_base;
-    sc.prim_base = img.scn.prim_base;
-    sc.primidx_base = img.scn.primidx_base;
+    fpg_scene_from_chgscn(&sc, &img.scn);
     return sc;
 }
 

@@ -154,16 +154,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         in.bytes(&lines[i], 16);
 
     fpg_scene sc{};
-    sc.valid = 1;
-    std::memcpy(sc.bmin, scn.world_min, sizeof(sc.bmin));
-    std::memcpy(sc.bmax, scn.world_max, sizeof(sc.bmax));
-    sc.root_node = scn.root_node;
-    sc.root.word0 = scn.root_word0;
-    sc.root.flags = scn.root_flags;
-    sc.root.word2 = scn.root_word2;
-    sc.node_base = scn.node_base;
-    sc.prim_base = scn.prim_base;
-    sc.primidx_base = scn.primidx_base;
+    fpg_scene_from_chgscn(&sc, &scn);
     const fpg_ram ram = {lines.data(), nlines};
 
     std::vector<fpg_kd_result> nearest(nrays);
