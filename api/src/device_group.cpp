@@ -102,22 +102,21 @@ void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t
         const size_t start = last_group == &d
                                  ? last_card % cards
                                  : d.next_small.fetch_add(1, std::memory_order_relaxed) % cards;
-        size_t k = start;
-        for (size_t i = 0; i < cards; ++i) {
-            unsigned idle = 0;
-            if (d.cards[(start + i) % cards]->group_calls.compare_exchange_strong(idle, 1)) {
+        size_t k = start;  // every card busy: wait on this one
+        for (size_t i = 0; i < cards; ++i)
+            if (d.cards[(start + i) % cards]->group_calls.load() == 0) {
                 k = (start + i) % cards;
                 break;
             }
-            if (i + 1 == cards)
-                d.cards[k]->group_calls.fetch_add(1);  // every card busy: wait on ours
-        }
         last_group = &d;
         last_card = k;
-        struct Release {
+        // two threads that see one card idle at the same moment both take
+        // it and take turns on it: rare, and it costs time, not answers
+        struct Busy {
             std::atomic<unsigned> &calls;
-            ~Release() { calls.fetch_sub(1); }
-        } release{d.cards[k]->group_calls};
+            explicit Busy(std::atomic<unsigned> &c) : calls(c) { calls.fetch_add(1); }
+            ~Busy() { calls.fetch_sub(1); }
+        } busy{d.cards[k]->group_calls};
         try {
             run_part(k, 0, n);
             return;
