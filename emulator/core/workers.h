@@ -25,9 +25,17 @@ struct fpg_pool *fpg_pool_new(unsigned threads);
 void fpg_pool_free(struct fpg_pool *pool);
 unsigned fpg_pool_threads(const struct fpg_pool *pool);
 
-/* Run fn over n items in chunks; returns when all are done. */
+/* Run fn over n items in chunks of at most `chunk` (smaller towards the
+ * end of the job), taken by whichever thread is free (the caller included); returns when all are done. One caller at a
+ * time. Workers that are not running when a job starts do not delay it:
+ * the caller waits only for chunks already taken. */
 void fpg_pool_run(struct fpg_pool *pool, size_t n, size_t chunk,
 		  fpg_pool_fn fn, void *ctx);
+
+/* For the tests: a held worker (1 .. threads-1) takes no new job until it
+ * is released, as a thread the system does not schedule; jobs must still
+ * finish, on the other threads. */
+void fpg_pool_hold(struct fpg_pool *pool, unsigned worker, int hold);
 
 #ifdef __cplusplus
 }
