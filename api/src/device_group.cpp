@@ -89,15 +89,36 @@ const ChunkRule &chunk_rule(const DeviceState &d)
     return kInProcessChunks;
 }
 
-// n / (cards x per_card) rays, but at least min_rays, or n split evenly
-// over the cards where that is shorter; at most the batch limit.
-size_t chunk_rays(const DeviceState &d, size_t n, size_t limit)
+// The next chunk of a call of n rays when `left` are not yet taken:
+// left / (cards x per_card) rays (guided self-scheduling: the first chunk
+// is n / (cards x per_card), later ones shrink with what is left, so the
+// cards finish within one short chunk of each other instead of one long
+// one), but at least min_rays, or n split evenly over the cards where that
+// is shorter; at most the batch limit and what is left.
+size_t chunk_rays(const DeviceState &d, size_t n, size_t left, size_t limit)
 {
     const ChunkRule &r = chunk_rule(d);
     const size_t cards = d.cards.size();
     const size_t even = (n + cards - 1) / cards;
-    const size_t chunk = std::max(n / (cards * r.per_card), std::min(r.min_rays, even));
-    return std::max<size_t>(1, std::min(limit, chunk));
+    const size_t chunk = std::max(left / (cards * r.per_card), std::min(r.min_rays, even));
+    return std::max<size_t>(1, std::min({limit, chunk, left}));
+}
+
+// Claim the next chunk of [0, n) from `next`; false when none is left.
+bool claim_chunk(const DeviceState &d, std::atomic<size_t> &next, size_t n, size_t limit,
+                 size_t *at, size_t *m)
+{
+    size_t cur = next.load(std::memory_order_relaxed);
+    for (;;) {
+        if (cur >= n)
+            return false;
+        const size_t take = chunk_rays(d, n, n - cur, limit);
+        if (next.compare_exchange_weak(cur, cur + take, std::memory_order_relaxed)) {
+            *at = cur;
+            *m = take;
+            return true;
+        }
+    }
 }
 
 struct CardFailure {
@@ -157,15 +178,11 @@ void run_on_device(DeviceState &d, const SceneState &st, const Ray *rays, size_t
             failures.push_back({k, 0, n, std::current_exception()});
         }
     } else {
-        const size_t chunk = chunk_rays(d, n, limit);
         std::atomic<size_t> next{0};
         std::mutex fail_lock;
         d.group->run_all([&](size_t k) {
-            for (;;) {
-                const size_t at = next.fetch_add(chunk);
-                if (at >= n)
-                    return;
-                const size_t m = std::min(chunk, n - at);
+            size_t at, m;
+            while (claim_chunk(d, next, n, limit, &at, &m)) {
                 try {
                     run_part(k, at, m);
                 } catch (...) {
