@@ -133,21 +133,27 @@ static uint32_t post(Card *c, bool read_dir, uint64_t host, uint32_t bytes,
     return i;
 }
 
-/* Wait for a done word; returns it (0 on timeout). */
+/*
+ * Wait for a done word; returns it (0 on timeout). The deadline is on the
+ * clock: counting 100 us sleeps made it ten minutes on a loaded machine,
+ * where each poll's round trip to QEMU takes milliseconds.
+ */
 static uint32_t wait_done(Card *c, bool read_dir, uint32_t slot)
 {
     uint64_t at = (read_dir ? TABLE_RD : TABLE_WR) + 4 * slot;
-    int waited;
+    gint64 end = g_get_monotonic_time() + WAIT_US;
 
-    for (waited = 0; waited < WAIT_US; waited += 100) {
+    for (;;) {
         uint32_t v = qtest_readl(c->qts, at);
 
         if (v & FPG_DONE_VALID) {
             return v;
         }
+        if (g_get_monotonic_time() > end) {
+            return 0;
+        }
         g_usleep(100);
     }
-    return 0;
 }
 
 /*
@@ -1035,6 +1041,53 @@ static void test_flow_control_small_outbuf(void)
     }
 }
 
+/*
+ * A doorbell that comes while the worker is in a round that finds nothing
+ * to do is not lost. The flaky flow-control-small-outbuf above: the worker
+ * fed the first read period, then, in its next round, found the input held
+ * back by the flow control (1023 results + a period > 1500) and no write
+ * descriptor yet; the write doorbell came while that round was ending, and
+ * the worker went to sleep with it queued, until the watchdog's next tick,
+ * which in a qtest (the virtual clock stands still) never comes. Under
+ * load the round's few microseconds were wide enough; x-idle-delay-us
+ * makes them 400 ms, and the doorbell is rung 200 ms into them.
+ */
+static void test_doorbell_during_idle_round(void)
+{
+    const uint32_t n = 5000, periods = (n + 1 + 1023) / 1024;
+    Card *c = card_open(",outbuf=1500,x-idle-delay-us=400000");
+    uint32_t *in = pattern(n + 1, 37), *out = g_malloc(periods * 1024 * 16);
+    uint32_t i, last = 0;
+
+    in[0] = FPG_CMD(FPG_OP_NOP, n);
+    in[1] = in[2] = in[3] = 0;
+    dma_setup(c);
+    qtest_memset(c->qts, IN_BUF, 0, periods * FPG_DMA_PERIOD_BYTES);
+    qtest_bufwrite(c->qts, IN_BUF, in, (n + 1) * 16);
+    for (i = 0; i < periods; i++) {
+        put_desc(c, false, OUT_BUF + i * FPG_DMA_PERIOD_BYTES,
+                 FPG_DMA_PERIOD_BYTES, 0);
+        last = put_desc(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES,
+                        FPG_DMA_PERIOD_BYTES, 0);
+    }
+    /* past the worker's first, idle, round at start-up */
+    g_usleep(600 * 1000);
+    ring(c, true, last);
+    /* the first period is in; the next round is held back and idles */
+    g_assert_cmphex(wait_done(c, true, 0), ==, FPG_DONE_VALID | 0);
+    g_usleep(200 * 1000);
+    g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4), ==, 0);
+    ring(c, false, last);
+    g_assert(wait_done(c, false, last) & FPG_DONE_VALID);
+    qtest_bufread(c->qts, OUT_BUF, out, n * 16);
+    g_assert_cmpint(memcmp(out, in + 4, n * 16), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_free(in);
+    g_free(out);
+    card_close(c);
+}
+
 /* Defect 12: registers are 32 bits; other widths read all ones. */
 static void test_access_widths(void)
 {
@@ -1109,7 +1162,7 @@ static void test_dma_into_own_bar(void)
     Card *c = card_open(NULL);
     uint64_t bar = c->bar.addr;
     uint32_t s, done, st;
-    int waited;
+    gint64 end;
     QDict *rsp;
 
     g_assert(bar);
@@ -1132,13 +1185,14 @@ static void test_dma_into_own_bar(void)
     wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_TABLE_HI, (uint32_t)(bar >> 32));
     wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_CTRL, FPG_DMA_CTRL_ENABLE);
     wr32(c, FPG_DMA_RD_OFFSET + FPG_DMA_LAST_PTR, 0);
-    for (waited = 0; waited < WAIT_US; waited += 100) {
+    end = g_get_monotonic_time() + WAIT_US;
+    do {
         st = rd32(c, FPG_DMA_RD_OFFSET + FPG_DMA_STATUS);
         if (st & FPG_DMA_STATUS_ERROR) {
             break;
         }
         g_usleep(100);
-    }
+    } while (g_get_monotonic_time() < end);
     g_assert_cmphex(st & FPG_DMA_STATUS_ERROR, ==, FPG_DMA_STATUS_ERROR);
     g_assert_cmpuint((st >> FPG_DMA_STATUS_ECODE_SHIFT) & 0xff, ==,
                      FPG_DMA_E_TABLE);
@@ -1480,6 +1534,8 @@ int main(int argc, char **argv)
     qtest_add_func("/fpgray/issue11/outbuf-limits", test_outbuf_limits);
     qtest_add_func("/fpgray/issue11/flow-control-small-outbuf",
                    test_flow_control_small_outbuf);
+    qtest_add_func("/fpgray/issue11/doorbell-during-idle-round",
+                   test_doorbell_during_idle_round);
     qtest_add_func("/fpgray/issue11/access-widths", test_access_widths);
     qtest_add_func("/fpgray/issue11/reserved-desc-fields",
                    test_reserved_desc_fields);

@@ -131,6 +131,7 @@ struct FPGRayState {
     QemuCond cond;        /* work for the worker; an abort during a delay */
     QemuThread worker;
     bool stopping;        /* unplugged (BQL held) */
+    bool kicked;          /* fpgray_kick() since the worker's round began */
 
     struct fpg_card *card;
     uint32_t wdt_timeout_ms;
@@ -174,6 +175,7 @@ struct FPGRayState {
     uint32_t prop_outbuf;
     uint32_t prop_threads;
     uint32_t prop_delay_us;
+    uint32_t prop_idle_delay_us; /* x-idle-delay-us, a debug property */
     bool prop_hang;
     uint32_t prop_drop_irqs;
     bool prop_corrupt;
@@ -953,6 +955,12 @@ static bool fpgray_work(FPGRayState *s)
 {
     bool progress = false, rd_ok, wr_ok;
 
+    /*
+     * What this round does is decided from the state seen now; a doorbell
+     * (or any other kick) while the lock is dropped below is work the
+     * round did not see, and the worker must not go to sleep over it.
+     */
+    s->kicked = false;
     fpgray_apply_ops(s);
     if (s->hang_armed && (s->rd.queued || s->wr.queued)) {
         /* fault injection: the card hangs on its next transfer */
@@ -984,9 +992,15 @@ static bool fpgray_work(FPGRayState *s)
         progress |= fpgray_run_wr(s);
     }
     fpgray_publish(s, true);
+    if (!progress && s->prop_idle_delay_us) {
+        /* x-idle-delay-us: the window in which a doorbell may come while
+         * the worker concludes it has nothing to do, made wide for the
+         * qtest (the default, 0, leaves it a few microseconds) */
+        g_usleep(s->prop_idle_delay_us);
+    }
 
     qemu_mutex_lock(&s->lock);
-    return !s->stopping && (progress || fpgray_has_ops(s));
+    return !s->stopping && (progress || s->kicked || fpgray_has_ops(s));
 }
 
 #ifdef CONFIG_FUZZ
@@ -1012,9 +1026,10 @@ static void fpgray_work_bh(void *opaque)
     }
 }
 
-/* Work for the worker, or an abort it must see. */
+/* Work for the worker, or an abort it must see. With the lock held. */
 static void fpgray_kick(FPGRayState *s)
 {
+    s->kicked = true;
     qemu_cond_broadcast(&s->cond);
     if (s->work_bh && !s->stopping) {
         qemu_bh_schedule(s->work_bh);
@@ -1051,9 +1066,14 @@ static void *fpgray_worker(void *opaque)
     return NULL;
 }
 
-/* Work for the worker, or an abort it must see (a fault delay waits). */
+/*
+ * Work for the worker, or an abort it must see (a fault delay waits).
+ * With the lock held: a worker in the middle of a round, not yet waiting
+ * on cond, learns of it from `kicked` at the round's end.
+ */
 static void fpgray_kick(FPGRayState *s)
 {
+    s->kicked = true;
     qemu_cond_broadcast(&s->cond);
 }
 
@@ -1534,6 +1554,11 @@ static void fpgray_realize(PCIDevice *pdev, Error **errp)
                    FPGRAY_MAX_DELAY_US);
         return;
     }
+    if (s->prop_idle_delay_us > FPGRAY_MAX_DELAY_US) {
+        error_setg(errp, "fpgray: x-idle-delay-us must be at most %u",
+                   FPGRAY_MAX_DELAY_US);
+        return;
+    }
     fpg_card_config_default(&cfg);
     s->timed = s->prop_design && s->prop_design[0];
     if (s->timed) {
@@ -1668,6 +1693,10 @@ static Property fpgray_properties[] = {
     DEFINE_PROP_BOOL("fault-hang", FPGRayState, prop_hang, false),
     DEFINE_PROP_UINT32("fault-drop-irqs", FPGRayState, prop_drop_irqs, 0),
     DEFINE_PROP_BOOL("fault-corrupt", FPGRayState, prop_corrupt, false),
+    /* debug: the worker sleeps this long after a round that found nothing
+     * to do, before it looks for work again (the qtest's lost-doorbell
+     * regression widens that window with it) */
+    DEFINE_PROP_UINT32("x-idle-delay-us", FPGRayState, prop_idle_delay_us, 0),
     /* the card's clock: a thesis table 5.1 design or "custom,key=value..."
      * (docs/timing.md; on the command line the commas are doubled) */
     DEFINE_PROP_STRING("design", FPGRayState, prop_design),
