@@ -7,8 +7,9 @@
 #                      ray id and every batch against the in-process card on
 #                      the host (tests/soak/run-soak.sh). Default 10^8 rays.
 #   make test-soak     make test's stage: the same with 10^7 rays on the
-#                      stock kernel (the debug kernel's KASAN makes the
-#                      guest's side about 10x slower: docs/reliability.md)
+#                      debug kernel (KASAN, lockdep, DMA-API debugging,
+#                      kmemleak after the run: 99-dmesg-clean.sh), in the
+#                      guest pool beside the other VMs (docs/reliability.md)
 #   make soak-long     the long versions of the other stages, for a time or
 #                      a count you choose:
 #     SOAK_S=3600          every fuzz target SOAK_S seconds: the four
@@ -32,10 +33,13 @@ SOAK_KERNEL    ?= stock
 soak: build driver driver-debug vm-prepare
 	FPGRAY_SOAK_KERNEL=$(SOAK_KERNEL) tests/soak/run-soak.sh $(BUILD) $(SOAK_SEED) $(SOAK_RAYS)
 
-test-soak: build driver vm-prepare
-	FPGRAY_SOAK_KERNEL=stock tests/soak/run-soak.sh $(BUILD) $(SOAK_SEED) $(SOAK_TEST_RAYS)
+test-soak: build driver-debug vm-prepare
+	FPGRAY_SOAK_KERNEL=debug tests/soak/run-soak.sh $(BUILD) $(SOAK_SEED) $(SOAK_TEST_RAYS)
 
 TEST_STAGES += test-soak
+# a guest stage: make test runs it with the other VMs, two at a time
+# (scripts/run-tests.sh), and first, being among the longest
+TEST_POOL := test-soak $(TEST_POOL)
 
 soak-long: soak-fuzz soak-guest soak-device-del
 
