@@ -993,9 +993,11 @@ static bool fpgray_work(FPGRayState *s)
     }
     fpgray_publish(s, true);
     if (!progress && s->prop_idle_delay_us) {
-        /* x-idle-delay-us: the window in which a doorbell may come while
+        /*
+         * x-idle-delay-us: the window in which a doorbell may come while
          * the worker concludes it has nothing to do, made wide for the
-         * qtest (the default, 0, leaves it a few microseconds) */
+         * qtest (the default, 0, leaves it a few microseconds)
+         */
         g_usleep(s->prop_idle_delay_us);
     }
 
@@ -1693,9 +1695,11 @@ static Property fpgray_properties[] = {
     DEFINE_PROP_BOOL("fault-hang", FPGRayState, prop_hang, false),
     DEFINE_PROP_UINT32("fault-drop-irqs", FPGRayState, prop_drop_irqs, 0),
     DEFINE_PROP_BOOL("fault-corrupt", FPGRayState, prop_corrupt, false),
-    /* debug: the worker sleeps this long after a round that found nothing
+    /*
+     * debug: the worker sleeps this long after a round that found nothing
      * to do, before it looks for work again (the qtest's lost-doorbell
-     * regression widens that window with it) */
+     * regression widens that window with it)
+     */
     DEFINE_PROP_UINT32("x-idle-delay-us", FPGRayState, prop_idle_delay_us, 0),
     /* the card's clock: a thesis table 5.1 design or "custom,key=value..."
      * (docs/timing.md; on the command line the commas are doubled) */
