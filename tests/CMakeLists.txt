@@ -25,7 +25,8 @@ add_executable(test_core
   core/test_bad_input.cpp
   core/test_timing_units.cpp
   core/test_timing_scenes.cpp
-  core/test_timing_ddr3.cpp)
+  core/test_timing_ddr3.cpp
+  core/test_timing_guard.cpp)
 target_link_libraries(test_core PRIVATE fpgray_test_support GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
