@@ -189,6 +189,14 @@ struct fpg_timing {
 	struct queue tk_free;
 	struct bucket *wheel;
 	uint32_t wmask;
+	/* which wheel slots hold events, one bit a slot: the skip to the
+	 * next event scans words, not buckets */
+	uint64_t *wbits;
+	/* fetchers with a request in their input buffer or waitbuffer, one
+	 * bit each: the per-cycle step visits only those, in index order */
+	uint64_t *factive;
+	uint32_t fwords;
+	uint64_t req_total;        /* RAM line requests queued at kdmemmerger */
 	uint64_t events;
 	uint64_t now;
 	int oom;
@@ -281,6 +289,8 @@ void fpg_timing_free(struct fpg_timing *t)
 		for (i = 0; i <= t->wmask; ++i)
 			free(t->wheel[i].e);
 	free(t->wheel);
+	free(t->wbits);
+	free(t->factive);
 	if (t->inner_chain)
 		for (i = 0; i < t->d.num_innernodes; ++i)
 			free(t->inner_chain[i].b);
@@ -349,7 +359,10 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 			w <<= 1;
 		t->wmask = w - 1;
 		t->wheel = zalloc(w, sizeof(*t->wheel));
-		if (!t->wheel) {
+		t->wbits = zalloc((w + 63) / 64, sizeof(*t->wbits));
+		if (!t->wheel || !t->wbits) {
+			free(t->wheel);
+			free(t->wbits);
 			free(t);
 			return NULL;
 		}
@@ -357,6 +370,8 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->nleaf = fpg_design_kdleaves(d);
 	t->nfet = fpg_design_fetchers(d);
 	t->f = zalloc(t->nfet, sizeof(*t->f));
+	t->fwords = (t->nfet + 63) / 64;
+	t->factive = zalloc(t->fwords, sizeof(*t->factive));
 	t->fst = zalloc(t->nfet, sizeof(*t->fst));
 	t->inner_chain = zalloc(d->num_innernodes, sizeof(struct queue));
 	t->leaf_in = zalloc(t->nleaf, sizeof(struct queue));
@@ -366,7 +381,7 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->leaf_rr = zalloc(t->nleaf, sizeof(uint32_t));
 	t->win_raw = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
 	t->win_out = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
-	if (!t->f || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
+	if (!t->f || !t->factive || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
 	    !t->multi || !t->multi_open || !t->leaf_rr || !t->win_raw ||
 	    !t->win_out) {
 		fpg_timing_free(t);
@@ -468,6 +483,7 @@ static void at(struct fpg_timing *t, uint64_t when, enum dest dest,
 		b->e = ne;
 		b->cap = cap;
 	}
+	t->wbits[(when & t->wmask) >> 6] |= 1ull << (when & 63);
 	e = &b->e[b->n++];
 	e->tok = tok;
 	e->dest = (uint16_t)dest;
@@ -526,6 +542,7 @@ static void fetcher_push(struct fpg_timing *t, struct fetcher *f, uint32_t tok)
 	if (f->in.n >= f->in_cap)
 		f->st.overflows++;
 	push(t, &f->in, tok);
+	t->factive[(uint32_t)(f - t->f) >> 6] |= 1ull << ((uint32_t)(f - t->f) & 63);
 	if (f->in.n > f->st.max_queue)
 		f->st.max_queue = f->in.n;
 }
@@ -733,6 +750,7 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 				if (f->req.n >= t->d.stall_buffer)
 					f->st.overflows++;
 				push(t, &f->req, (uint32_t)us);
+				t->req_total++;
 			}
 			if (f->req.n > f->st.max_ram_queue)
 				f->st.max_ram_queue = f->req.n;
@@ -937,8 +955,9 @@ static void ram_answer_push(struct fpg_timing *t, uint64_t when,
 static int merger_step(struct fpg_timing *t, uint64_t now)
 {
 	uint32_t sent = 0, tried = 0;
-	int more = 0;
 
+	if (!t->req_total)
+		return 0;
 	while (sent < t->d.merger_per_cycle && tried < t->nfet) {
 		struct fetcher *f = &t->f[t->merger_rr];
 		uint32_t fi = t->merger_rr;
@@ -967,6 +986,7 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 				return sent ? 1 : 0;
 			}
 			us = q_pop(&f->req);
+			t->req_total--;
 			u = &f->u[us];
 			done = fpg_ddr3_access(&t->ram, abs, u->line + u->issued++,
 					       0, NULL);
@@ -982,6 +1002,7 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 			t->port_free[t->ram_rr] = now + t->d.ram_interval;
 			at(t, now + t->d.lat_ram, D_FETCH_RESP, fi, 0,
 			   q_pop(&f->req));
+			t->req_total--;
 		}
 		if (++t->ram_rr == t->d.ram_ports)
 			t->ram_rr = 0;
@@ -989,10 +1010,7 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 		sent++;
 		tried = 0;
 	}
-	for (tried = 0; tried < t->nfet; ++tried)
-		if (t->f[tried].req.n)
-			more = 1;
-	return more;
+	return t->req_total != 0;
 }
 
 /* ------------------------------------------------------------------ */
@@ -1271,9 +1289,17 @@ static uint64_t next_event_time(const struct fpg_timing *t, uint64_t now)
 		first = t->merger_wake;
 	if (!t->events)
 		return first;
-	for (dt = 1; dt <= t->wmask && now + dt < first; ++dt)
-		if (t->wheel[(now + dt) & t->wmask].n)
-			return now + dt;
+	/* the slots now+1 .. now+wmask, word by word from the bitmap */
+	for (dt = 1; dt <= t->wmask && now + dt < first;) {
+		uint64_t slot = (now + dt) & t->wmask;
+		uint64_t word = t->wbits[slot >> 6] >> (slot & 63);
+
+		if (word) {
+			dt += (uint64_t)__builtin_ctzll(word);
+			return dt <= t->wmask && now + dt < first ? now + dt : first;
+		}
+		dt += 64 - (slot & 63);
+	}
 	return first;
 }
 
@@ -1283,7 +1309,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 {
 	uint64_t now = 0, next_feed = 0, done_count, last_feed = 0;
 	size_t fed = 0, i;
-	uint32_t k;
+	uint32_t k, w;
 
 	memset(out, 0, sizeof(*out));
 	out->rays = n;
@@ -1349,6 +1375,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		}
 		t->events -= b->n;
 		b->n = 0;
+		t->wbits[(now & t->wmask) >> 6] &= ~(1ull << (now & 63));
 
 		/* 2. FPGRayIF's input: a ray when its blocks are in and the
 		 * newray buffer (kdintersect's ready) has room */
@@ -1379,13 +1406,20 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		}
 
 		/* 3. fetchers: forward ready data, then take a request */
-		for (k = 0; k < t->nfet; ++k) {
-			struct fetcher *f = &t->f[k];
+		for (w = 0; w < t->fwords; ++w) {
+			uint64_t bits = t->factive[w];
 
-			if (!f->wn && !f->in.n)
-				continue;
-			busy |= fetcher_output(t, f, k, now);
-			busy |= fetcher_accept(t, f, k, now);
+			while (bits) {
+				struct fetcher *f;
+
+				k = w * 64 + (uint32_t)__builtin_ctzll(bits);
+				bits &= bits - 1;
+				f = &t->f[k];
+				busy |= fetcher_output(t, f, k, now);
+				busy |= fetcher_accept(t, f, k, now);
+				if (!f->wn && !f->in.n)
+					t->factive[w] &= ~(1ull << (k & 63));
+			}
 		}
 		/* 4. kdmemmerger */
 		busy |= merger_step(t, now);
