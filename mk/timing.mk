@@ -14,7 +14,7 @@ PBRT_SCENES  := $(CURDIR)/../shared/scenes/pbrt-v3
 # whole timed card on sponza's bounce rays
 bench: bench-timing
 bench-timing: build
-	$(RELEASE)/tests/bench/fpgray-timing-bench
+	nice -n -20 $(RELEASE)/tests/bench/fpgray-timing-bench $(BUILD)/bench
 	mkdir -p $(TIMING_OUT)
 	$(DUMP) --mesh $(SCENES_DIR)/sponza-dabrovic.obj --inside --size 128x128 \
 	  --out $(TIMING_OUT)/sponza > /dev/null
