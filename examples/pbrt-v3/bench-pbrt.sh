@@ -2,7 +2,9 @@
 # make bench-pbrt (docs/pbrt.md): pbrt's render time with "fpgray" on the
 # in-process card, one ray per library call (the thesis' usage) and batched
 # (each tile's camera rays in one call), against "kdtree", both thesis
-# scenes at the thesis' settings, 1 and 2 threads; then the library's
+# scenes at the thesis' settings, 1 and 2 threads; "fpgray" as a user
+# writes it ("emu": one in-process card per render thread) and on one
+# in-process card for all threads ("integer cards" 1); then the library's
 # per-call overhead of the one-ray path from fpgray-synthbench on pbrt's own
 # rays (batch 1 against batch 65536).
 # Two times per render, both without scene loading and tree builds: the
@@ -36,7 +38,7 @@ spp_scale=${SPP_SCALE:-4}
 threads_list=${THREADS:-1 2}
 scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 -"
             "coffee-splash coffee-splash/splash.pbrt 100x80 2 path")
-accels=(kdtree one-ray batched one-ray-2cards batched-2cards)
+accels=(kdtree one-ray batched one-ray-1card batched-1card)
 modes=("${accels[@]:1}")
 mkdir -p "$out"
 rm -f "$bench/rows/pbrt.csv"
@@ -75,13 +77,12 @@ for s in "${scene_list[@]}"; do
     --accel-param '"string device" "emu"' 2> /dev/null
   "${gen[@]}" --name batched --image "$dir/batched.pfm" --accel fpgray \
     --accel-param '"string device" "emu" "string mode" "batched"' 2> /dev/null
-  # one in-process card per render thread (a device group): one card takes
-  # one transfer at a time, as the hardware does, so two threads share it
-  "${gen[@]}" --name one-ray-2cards --image "$dir/one-ray-2cards.pfm" --accel fpgray \
-    --accel-param '"string device" "emu:card=0,threads=1+emu:card=1,threads=1"' 2> /dev/null
-  "${gen[@]}" --name batched-2cards --image "$dir/batched-2cards.pfm" --accel fpgray \
-    --accel-param '"string device" "emu:card=0,threads=1+emu:card=1,threads=1" "string mode" "batched"' \
-    2> /dev/null
+  # one in-process card for every render thread: one card takes one
+  # transfer at a time, as the hardware does, so the threads take turns
+  "${gen[@]}" --name one-ray-1card --image "$dir/one-ray-1card.pfm" --accel fpgray \
+    --accel-param '"string device" "emu" "integer cards" 1' 2> /dev/null
+  "${gen[@]}" --name batched-1card --image "$dir/batched-1card.pfm" --accel fpgray \
+    --accel-param '"string device" "emu" "integer cards" 1 "string mode" "batched"' 2> /dev/null
   for threads in $threads_list; do
     declare -A wall=() cpu=()
     for _ in $(seq "$runs"); do
@@ -103,12 +104,13 @@ for s in "${scene_list[@]}"; do
       row "$case_" "render wall time fpgray $m" "${wall[$m]}" s "pbrt kdtree" "${wall[kdtree]}"
       row "$case_" "render CPU time fpgray $m" "${cpu[$m]}" s "pbrt kdtree" "${cpu[kdtree]}"
     done
-    # the group answers as one card does: the same image to the bit (at one
-    # thread: bdpt's light-path splats are summed in thread order)
-    if [ "$threads" = 1 ]; then
-      for m in one-ray-2cards batched-2cards; do
+    # a card per thread answers as one card does: the same image to the
+    # bit (bdpt, the bathroom's, sums its light-path splats in thread order,
+    # so there only at one thread)
+    if [ "$threads" = 1 ] || [ "$integ" = path ]; then
+      for m in batched one-ray-1card batched-1card; do
         cmp -s "$dir/one-ray.pfm" "$dir/$m.pfm" ||
-          { echo "bench-pbrt: $name: $m rendered another image than one-ray on one card" >&2; exit 1; }
+          { echo "bench-pbrt: $name: $m rendered another image than one-ray" >&2; exit 1; }
       done
     fi
     unset wall cpu

@@ -7,11 +7,15 @@
 #
 # pbrt itself (libpbrt.a, its bundled libraries, main() and the card
 # triangle object) is built once per input and kept in
-# ~/.cache/fpgray/pbrt-<key>, key = hash of the tarball, the patch, the new
-# sources, the flags, libfpgray's public headers and this script; a fresh
-# clone with the same inputs only links. The executables are linked here
-# against this checkout's libfpgray.so (RPATH to it), so a changed library
-# never needs pbrt rebuilt.
+# ~/.cache/fpgray/pbrt-<key>, key = hash of the tarball, the patch, the
+# accelerator's header (pbrt's hooks include it), the flags and this
+# script; a fresh clone with the same inputs only links. The accelerator
+# itself (fpgray.cpp) is not in that cache: it is compiled here on its own
+# against the cached pbrt headers and flags (seconds) and linked before
+# libpbrt.a, whose copy of it the cache drops, so a change of the
+# accelerator never rebuilds pbrt. The executables are linked against this
+# checkout's libfpgray.so (RPATH to it), so a changed library needs a
+# relink only.
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -30,8 +34,10 @@ die() { echo "pbrt build: $*" >&2; exit 1; }
 
 new_files=(src/accelerators/fpgray.h src/accelerators/fpgray.cpp)
 headers=("$repo"/api/include/fpgray/*.h* "$repo"/include/fpgray/*.h)
-key=$( { sha256sum "$tarball" "$here/pbrt-hooks.patch" "$0" "${headers[@]}" \
-           "${new_files[@]/#/$here/}" | awk '{print $1}'; echo "${cmake_flags[*]}"; } |
+# pbrt's objects: everything but the accelerator's source, which no pbrt
+# object includes (its header, which the hooks include, is in the key)
+key=$( { sha256sum "$tarball" "$here/pbrt-hooks.patch" "$0" "$here/src/accelerators/fpgray.h" |
+           awk '{print $1}'; echo "${cmake_flags[*]}"; } |
        sha256sum | cut -c1-16)
 cache=${FPGRAY_CACHE:-$HOME/.cache/fpgray}/pbrt-$key
 
@@ -111,6 +117,8 @@ for i, x in enumerate(a):
     if x == "-D": print(a[i + 1])
     elif x.startswith("-D"): print(x[2:])' > "$tmp/defines"
   [ -s "$tmp/defines" ] || die "no compile flags found for kdtreeaccel.cpp"
+  # the accelerator is compiled on its own at link time (below)
+  ar d "$tmp/libpbrt.a" fpgray.cpp.o || die "no fpgray.cpp.o in libpbrt.a"
   mv -T "$tmp" "$cache" 2>/dev/null || rm -rf "$tmp"  # another build won the race
 }
 
@@ -118,6 +126,25 @@ if [ ! -d "$cache" ]; then
   build_pbrt
 else
   echo "pbrt build: pbrt from the cache $cache"
+fi
+
+# The accelerator, against the cached pbrt headers with pbrt's own flags
+# (CMakeLists.txt: -std=gnu++11 -Wno-conversion-null, Release -O3, its -D
+# list; C++17 for this file, as the patch sets it), recompiled when its
+# sources, libfpgray's headers or those flags change.
+accel_obj=$build/pbrt/obj/fpgray.o
+mapfile -t defines < "$cache/defines"
+accel_cxx=(c++ -O3 -Wno-conversion-null -std=c++17 "${defines[@]/#/-D}" -I"$cache/include"
+  -I"$cache/include/core" -I"$repo/api/include" -I"$release/api/include" -I"$repo/include")
+accel_key=$( { sha256sum "${new_files[@]/#/$here/}" "${headers[@]}" "$release"/api/include/fpgray/*.h* |
+                 awk '{print $1}'; echo "$cache ${accel_cxx[*]}"; } | sha256sum | cut -c1-16)
+mkdir -p "$build/pbrt/obj"
+if [ "$(cat "$accel_obj.key" 2>/dev/null)" != "$accel_key" ] || [ ! -f "$accel_obj" ]; then
+  echo "pbrt build: compiling the accelerator (src/accelerators/fpgray.cpp)"
+  "${accel_cxx[@]}" -c "$here/src/accelerators/fpgray.cpp" -o "$accel_obj.tmp" ||
+    die "the accelerator does not compile"
+  mv "$accel_obj.tmp" "$accel_obj"
+  echo "$accel_key" > "$accel_obj.key"
 fi
 
 link() {  # link NAME [extra objects]
@@ -133,8 +160,8 @@ link() {  # link NAME [extra objects]
   mv "$out/$name.tmp" "$out/$name"
 }
 mkdir -p "$out"
-link pbrt
+link pbrt "$accel_obj"
 # the card triangle object first: the linker then takes no triangle.o from libpbrt.a
-link pbrt-card "$cache/CMakeFiles/pbrt_card_triangle.dir/src/shapes/triangle.cpp.o"
+link pbrt-card "$accel_obj" "$cache/CMakeFiles/pbrt_card_triangle.dir/src/shapes/triangle.cpp.o"
 echo "$cache" > "$build/pbrt/cache-dir"  # for the kd bench (mk/kd.mk)
 echo "pbrt build: $out/pbrt and $out/pbrt-card (cache key $key)"

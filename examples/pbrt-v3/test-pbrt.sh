@@ -164,6 +164,47 @@ if [ "${ahead:-0}" = 49152 ] && [ "${used:-49152}" -lt 49152 ] &&
 else
   bad "mixed scene, batched with a stratified sampler (see $dir/batched-strat.log)"
 fi
+# two render threads on the in-process card: one card per thread, each
+# thread on its own, the same image (the path tracer's tiles do not overlap
+# with pbrt's box filter, so the thread order changes no pixel)
+mixed2() {  # NAME ACCELERATOR...: mixed.pbrt with them on two threads
+  local name=$1
+  shift
+  sed -e "s|\"OUT\"|\"$dir/$name.pfm\"|" -e "s|^# ACCELERATOR|Accelerator $*|" \
+    "$here/scenes/mixed.pbrt" > "$dir/$name.pbrt"
+  "$bin/pbrt-card" --nthreads 2 "$dir/$name.pbrt" > "$dir/$name.log" 2>&1
+}
+for m in one-ray batched; do
+  mixed2 "threads2-$m" '"fpgray" "string device" "emu"' "$([ $m = batched ] && echo '"string mode" "batched"')"
+  # one line per aggregate (the scene's and each instance's): every card
+  # of each answered rays
+  lines=$(grep -c "^fpgray: rays per card: " "$dir/threads2-$m.log" || true)
+  both=$(grep -c "^fpgray: rays per card: [1-9][0-9]*, [1-9][0-9]*$" "$dir/threads2-$m.log" || true)
+  if grep -q "; 2 in-process cards, one per render thread" "$dir/threads2-$m.log" &&
+     [ "$lines" -ge 1 ] && [ "$both" = "$lines" ] &&
+     "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/threads2-$m.pfm" > "$dir/compare.log"; then
+    ok "mixed scene, 2 threads, $m: a card per render thread, each answered rays ($both aggregates); image identical to kdtree"
+  else
+    bad "mixed scene, 2 threads, $m: a card per render thread (see $dir/threads2-$m.log)"
+  fi
+done
+# "integer cards" 1: both threads on one card, still kdtree's image
+mixed2 threads2-1card '"fpgray" "string device" "emu" "integer cards" 1'
+if ! grep -q "in-process cards, one per render thread\|^fpgray: rays per card" "$dir/threads2-1card.log" &&
+   "$here/compare-images.py" --identical "$dir/kdtree.pfm" "$dir/threads2-1card.pfm" > "$dir/compare.log"; then
+  ok "mixed scene, 2 threads, \"integer cards\" 1: one card for both; image identical to kdtree"
+else
+  bad "mixed scene, 2 threads, one card (see $dir/threads2-1card.log)"
+fi
+# a card count below 1: one line, exit status non-zero, no image
+mixed2 bad-cards '"fpgray" "integer cards" -1'
+if [ ! -e "$dir/bad-cards.pfm" ] && grep -q '^fpgray: "integer cards" -1: use 1 or more' "$dir/bad-cards.log" &&
+   ! "$bin/pbrt-card" --nthreads 1 "$dir/bad-cards.pbrt" > /dev/null 2>&1; then
+  ok "\"integer cards\" -1: one-line error, exit status non-zero, no image"
+else
+  bad "\"integer cards\" -1 (see $dir/bad-cards.log)"
+fi
+
 # an unknown mode: one line, exit status non-zero, no image
 mixed bad-mode halton '"fpgray" "string mode" "fast"'
 if [ ! -e "$dir/bad-mode.pfm" ] && grep -q '^fpgray: unknown "string mode" "fast"' "$dir/bad-mode.log" &&

@@ -12,6 +12,13 @@
 // traces a tile's camera rays in one library call before the integrator
 // asks for them one by one; "one-ray" (the default) is the thesis' usage.
 //
+// The in-process card model (device "emu...") traces on the thread that
+// calls it, and one card takes one transfer at a time, as the hardware
+// does: so that pbrt's render threads do not take turns on one card, the
+// accelerator opens one in-process card per render thread ("integer
+// cards", default pbrt's thread count) with the same compiled scene, and
+// each thread calls its own. A card behind the driver is one card.
+//
 // "string dump" "DIR": pbrt's own KdTreeAccel over the same triangles
 // answers instead, and every ray with its result is recorded in
 // DUMP-FORMAT (shared/scenes/DUMP-FORMAT.md) for fpgray-synthbench and
@@ -35,6 +42,7 @@
 #include "accelerators/kdtreeaccel.h"
 #include "camera.h"
 #include "interaction.h"
+#include "parallel.h"
 #include "paramset.h"
 #include "sampler.h"
 #include "scene.h"
@@ -124,6 +132,20 @@ fpgray::Mesh CardMesh(const std::vector<const Triangle *> &tris) {
     return mesh;
 }
 
+// An in-process card ("emu", "emu:options"), not a driver's card or a group.
+bool InProcessCard(const std::string &name) {
+    return (name == "emu" || name.rfind("emu:", 0) == 0) && name.find('+') == std::string::npos;
+}
+
+// The name of in-process card k of n made from the user's spec: distinct
+// cards (card=K) with one thread each unless the spec says otherwise (its
+// own keys come later and win): pbrt's render threads are the parallelism,
+// a card's own batch threads would only compete with them for the cores.
+std::string NthInProcessCard(const std::string &spec, int k) {
+    const std::string own = spec.size() > 4 ? "," + spec.substr(4) : "";
+    return "emu:card=" + std::to_string(k) + ",threads=1" + own;
+}
+
 fpgray::Ray CardRay(const Ray &ray) {
     return fpgray::Ray{{ray.o.x, ray.o.y, ray.o.z}, {ray.d.x, ray.d.y, ray.d.z}, ray.tMax};
 }
@@ -141,6 +163,7 @@ class FPGRayAccel;
 // atomics shared by pbrt's threads would bounce one cache line between the
 // cores on every ray. Summed when the accelerator is destroyed.
 struct Counts {
+    size_t card = 0;  // the card this thread calls
     uint64_t isect = 0, occl = 0, errors = 0, bary_card = 0, rejected = 0;
     uint64_t ahead_calls = 0, ahead_rays = 0, ahead_used = 0;
     void Add(const Counts &o) {
@@ -175,7 +198,7 @@ class FPGRayAccel : public Aggregate {
     Bounds3f WorldBound() const { return bounds_; }
     bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool IntersectP(const Ray &ray) const;
-    bool Batched() const { return batched_ && dev_; }
+    bool Batched() const { return batched_ && !devs_.empty(); }
     // batched mode: trace these ahead for this thread's Intersect calls
     void TraceAhead(std::vector<fpgray::Ray> &&rays) const;
 
@@ -183,6 +206,11 @@ class FPGRayAccel : public Aggregate {
     bool CardIntersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const;
     void CardError(uint32_t code) const;
+    // the card of the calling render thread (pbrt's ThreadIndex), so that
+    // no two render threads share one (while there are as many cards)
+    size_t MyCard() const {
+        return devs_.size() == 1 ? 0 : size_t(ThreadIndex) % devs_.size();
+    }
 
     // the card's primitives: triangle i is card primitive i
     std::vector<std::shared_ptr<Primitive>> tris_;
@@ -192,8 +220,9 @@ class FPGRayAccel : public Aggregate {
     std::shared_ptr<Primitive> rest_;       // what the card cannot answer
     std::shared_ptr<KdTreeAccel> pbrt_kd_;  // dump mode: pbrt's answer
     Bounds3f bounds_;
-    std::unique_ptr<fpgray::Device> dev_;
-    fpgray::Scene scene_;
+    // the cards and the scene on each (devs_[k] holds scenes_[k])
+    std::vector<std::unique_ptr<fpgray::Device>> devs_;
+    std::vector<fpgray::Scene> scenes_;
     std::string dump_dir_;
     bool batched_ = false;
     mutable RayLog dump_isect_, dump_occl_;
@@ -215,6 +244,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     const int maxPrims = ps.FindOneInt("maxprims", 1);
     const int maxDepth = ps.FindOneInt("maxdepth", -1);
     const std::string device = ps.FindOneString("device", "");
+    const int cards = ps.FindOneInt("cards", 0);  // 0: one per render thread (in-process)
     dump_dir_ = ps.FindOneString("dump", "");
     const std::string mode = ps.FindOneString("mode", "one-ray");
     if (mode != "one-ray" && mode != "batched") {
@@ -225,6 +255,12 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
         _exit(1);
     }
     batched_ = mode == "batched";
+    if (cards < 0) {
+        fprintf(stderr, "fpgray: \"integer cards\" %d: use 1 or more (0: one in-process "
+                        "card per render thread)\n", cards);
+        fflush(stderr);
+        _exit(1);
+    }
 
     std::vector<std::shared_ptr<Primitive>> rest;
     size_t alpha = 0, other = 0;
@@ -283,22 +319,38 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
     opt.empty_bonus = emptyBonus;
     opt.max_prims = maxPrims;
     opt.max_depth = maxDepth;
+    // the user's device, or one in-process card per render thread
+    const std::string name = device.empty() ? fpgray::Device::default_name() : device;
+    const int ncards = !InProcessCard(name) ? 1 : cards ? cards : MaxThreadIndex();
     try {
-        dev_.reset(new fpgray::Device(device));
-        scene_ = dev_->upload(mesh, opt);
+        if (ncards == 1) {
+            devs_.emplace_back(new fpgray::Device(device));
+            scenes_.push_back(devs_[0]->upload(mesh, opt));
+        } else {
+            // the tree is built once; every card gets its image
+            const fpgray::CompiledScene compiled = fpgray::compile_scene(mesh, opt);
+            for (int k = 0; k < ncards; ++k) {
+                devs_.emplace_back(new fpgray::Device(NthInProcessCard(name, k)));
+                scenes_.push_back(devs_.back()->upload(compiled));
+            }
+        }
     } catch (const fpgray::Error &e) {
         Error("fpgray: %s; using pbrt's kdtree for the whole scene", e.what());
-        dev_.reset();
+        devs_.clear();
+        scenes_.clear();
         pbrt_kd_ = std::make_shared<KdTreeAccel>(tris_, isectCost, travCost, emptyBonus,
                                                  maxPrims, maxDepth);
         return;
     }
-    const fpgray::BuildStats &st = scene_.stats();
+    const fpgray::BuildStats &st = scenes_[0].stats();
+    const fpgray::DeviceInfo info = devs_[0]->info();
     fprintf(stderr,
-            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s; %s\n",
-            dev_->info().name.c_str(), dev_->info().backend.c_str(), st.triangles,
-            st.nodes, st.depth, st.build_seconds,
-            batched_ ? "batched (each tile's camera rays in one call)" : "one ray per call");
+            "fpgray: %s (%s): %zu triangles, %zu nodes, depth %d, built in %.2f s; %s%s\n",
+            info.name.c_str(), info.backend.c_str(), st.triangles, st.nodes, st.depth,
+            st.build_seconds,
+            batched_ ? "batched (each tile's camera rays in one call)" : "one ray per call",
+            ncards > 1 ? ("; " + std::to_string(ncards) +
+                          " in-process cards, one per render thread").c_str() : "");
 }
 
 FPGRayAccel::~FPGRayAccel() {
@@ -311,7 +363,7 @@ FPGRayAccel::~FPGRayAccel() {
     }
     Counts n;
     for (const Counts &c : counts_) n.Add(c);
-    if (dev_)
+    if (!devs_.empty())
         fprintf(stderr,
                 "fpgray: card answered %llu intersect and %llu occlusion rays; %llu ray "
                 "errors; %llu hits with the card's barycentrics alone; %llu hits "
@@ -319,13 +371,21 @@ FPGRayAccel::~FPGRayAccel() {
                 (unsigned long long)n.isect, (unsigned long long)n.occl,
                 (unsigned long long)n.errors, (unsigned long long)n.bary_card,
                 (unsigned long long)n.rejected);
-    if (dev_ && batched_ && n.ahead_calls)
+    if (devs_.size() > 1) {
+        // which card answered how many rays: each render thread its own
+        std::vector<uint64_t> per(devs_.size(), 0);
+        for (const Counts &c : counts_) per[c.card] += c.isect + c.occl;
+        std::string list;
+        for (uint64_t r : per) list += (list.empty() ? "" : ", ") + std::to_string(r);
+        fprintf(stderr, "fpgray: rays per card: %s\n", list.c_str());
+    }
+    if (!devs_.empty() && batched_ && n.ahead_calls)
         fprintf(stderr,
                 "fpgray: batched: %llu camera rays traced ahead in %llu calls, %llu of them "
                 "answered an Intersect\n",
                 (unsigned long long)n.ahead_rays, (unsigned long long)n.ahead_calls,
                 (unsigned long long)n.ahead_used);
-    else if (dev_ && batched_)
+    else if (!devs_.empty() && batched_)
         // an object instance's aggregate is never asked for camera rays
         fprintf(stderr,
                 "fpgray: batched: no rays traced ahead here (an object instance's "
@@ -338,6 +398,7 @@ Counts &FPGRayAccel::MyCounts() const {
         if (m.first == serial_) return *m.second;
     std::lock_guard<std::mutex> lock(counts_mutex_);
     counts_.emplace_back();
+    counts_.back().card = devs_.empty() ? 0 : MyCard();
     mine.emplace_back(serial_, &counts_.back());
     return counts_.back();
 }
@@ -363,7 +424,8 @@ bool FPGRayAccel::CardIntersect(const Ray &ray, SurfaceInteraction *isect) const
         h = ahead.hits[ahead.next++];
         ++c.ahead_used;
     } else {
-        dev_->intersect(scene_, &r, &h, 1);
+        const size_t k = MyCard();
+        devs_[k]->intersect(scenes_[k], &r, &h, 1);
     }
     ++c.isect;
     if (h.error) CardError(h.error);
@@ -415,7 +477,8 @@ void FPGRayAccel::TraceAhead(std::vector<fpgray::Ray> &&rays) const {
     ahead.rays = std::move(rays);
     ahead.hits.resize(ahead.rays.size());
     if (ahead.rays.empty()) return;
-    dev_->intersect(scene_, ahead.rays.data(), ahead.hits.data(), ahead.rays.size());
+    const size_t k = MyCard();
+    devs_[k]->intersect(scenes_[k], ahead.rays.data(), ahead.hits.data(), ahead.rays.size());
     Counts &c = MyCounts();
     ++c.ahead_calls;
     c.ahead_rays += ahead.rays.size();
@@ -446,7 +509,8 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
         } else {
             const fpgray::Ray r = CardRay(ray);
             uint8_t o = 0;
-            dev_->occluded(scene_, &r, &o, 1);
+            const size_t k = MyCard();
+            devs_[k]->occluded(scenes_[k], &r, &o, 1);
             ++MyCounts().occl;
             occluded = o != 0;
         }
