@@ -334,6 +334,17 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
                 scenes_.push_back(devs_.back()->upload(compiled));
             }
         }
+        // The in-process card makes its host-side copy of a scene (the
+        // fast traversal's layout, emulator/core/kd_host_scene.h) at the
+        // scene's first ray: one ray per card now puts that into the scene
+        // build, as pbrt's own tree build is, not into the first tiles of
+        // every render thread. It leaves the bounds, so it misses.
+        const fpgray::Ray probe{{bounds_.pMax.x + 1, bounds_.pMax.y + 1, bounds_.pMax.z + 1},
+                                {1, 1, 1}, INFINITY};
+        for (size_t k = 0; k < devs_.size(); ++k) {
+            fpgray::Hit h;
+            devs_[k]->intersect(scenes_[k], &probe, &h, 1);
+        }
     } catch (const fpgray::Error &e) {
         Error("fpgray: %s; using pbrt's kdtree for the whole scene", e.what());
         devs_.clear();
