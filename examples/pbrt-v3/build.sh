@@ -10,10 +10,14 @@
 # ~/.cache/fpgray/pbrt-<key>, key = hash of the tarball, the patch, the
 # accelerator's header (pbrt's hooks include it), the flags and this
 # script; a fresh clone with the same inputs only links. The accelerator
-# itself (fpgray.cpp) is not in that cache: it is compiled here on its own
+# itself (fpgray.cpp) is not in that key: it is compiled here on its own
 # against the cached pbrt headers and flags (seconds) and linked before
-# libpbrt.a, whose copy of it the cache drops, so a change of the
-# accelerator never rebuilds pbrt. The executables are linked against this
+# libpbrt.a, so a change of the accelerator never rebuilds pbrt. libpbrt.a
+# keeps the accelerator object of its own build: pbrt's api.o needs its
+# symbol, so programs that link only some of pbrt (the kd bench, mk/kd.mk)
+# link through api.o to it, never calling it; pbrt and pbrt-card take the
+# current one, which comes first, and the linker then takes none from the
+# archive. The executables are linked against this
 # checkout's libfpgray.so (RPATH to it), so a changed library needs a
 # relink only.
 set -euo pipefail
@@ -117,8 +121,6 @@ for i, x in enumerate(a):
     if x == "-D": print(a[i + 1])
     elif x.startswith("-D"): print(x[2:])' > "$tmp/defines"
   [ -s "$tmp/defines" ] || die "no compile flags found for kdtreeaccel.cpp"
-  # the accelerator is compiled on its own at link time (below)
-  ar d "$tmp/libpbrt.a" fpgray.cpp.o || die "no fpgray.cpp.o in libpbrt.a"
   mv -T "$tmp" "$cache" 2>/dev/null || rm -rf "$tmp"  # another build won the race
 }
 
