@@ -11,19 +11,24 @@
 //  - with threads > 1, the above child of a large node is built by another
 //    thread into a tree of its own while this thread builds the below child,
 //    and is spliced in after it: node numbers and primitive-index offsets
-//    shifted, the result identical to one thread's.
+//    shifted, the result identical to one thread's;
+//  - a large node's own steps (filling its edge arrays, the sort, the sweep,
+//    the children's lists) are cut into parts for the threads that are idle
+//    (kdtree_build_threads.hpp): at the top of the tree, before there are
+//    subtrees enough for every thread, and wherever one subtree is done
+//    before the others. Each part writes its own places, and the sweep's
+//    parts are combined as one sweep would have found its minimum.
 #include "kdtree_sah_builder.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <limits>
 #include <memory>
-#include <thread>
 
 #include "kdtree_build_memory.hpp"
+#include "kdtree_build_threads.hpp"
 #include "kdtree_edge_keys.hpp"
 #include "kdtree_edge_sort.hpp"
+#include "kdtree_edge_sort_parallel.hpp"
 
 namespace fpgray {
 namespace detail {
@@ -31,37 +36,105 @@ namespace {
 
 // Below this many primitives a subtree is not worth a thread of its own.
 constexpr int kForkMinPrims = 2048;
+// From this many primitives on, a node's own steps are cut into parts for
+// idle threads (a thread costs tens of microseconds to start; each step of
+// such a node takes hundreds).
+constexpr int kPartsMinPrims = 8192;
 
 // What every thread of one build reads, and the count of idle threads.
 struct BuildShared {
+    explicit BuildShared(unsigned n_threads) : threads(n_threads) {}
     BuildOptions opt;
     std::vector<EdgeKey> keys;  // primitive p: keys[6p + 2 axis + (0 start, 1 end)]
-    std::atomic<int> spare_threads{0};
-
-    bool take_thread()
-    {
-        int n = spare_threads.load();
-        while (n > 0)
-            if (spare_threads.compare_exchange_weak(n, n - 1))
-                return true;
-        return false;
-    }
+    BuildThreads threads;
 };
 
-// Joins a thread however the scope is left.
-class ThreadJoiner {
-public:
-    explicit ThreadJoiner(std::thread &t) : t_(t) {}
-    ~ThreadJoiner()
-    {
-        if (t_.joinable())
-            t_.join();
+// What pbrt's sweep over one axis of a node needs besides the edges.
+struct SweepAxis {
+    uint32_t lo_key, hi_key;    // the node's bounds on the axis, as float_order_bits
+    float lo, hi;               // the same as floats
+    float cap, rim;             // the products of the other two extents pbrt forms first
+    float inv_total_sa;         // 1 / the node's surface area
+    float isect_cost, traversal_cost, empty_bonus;
+};
+
+// The first edge of the lowest cost, and that cost.
+struct SweepBest {
+    float cost = std::numeric_limits<float>::infinity();
+    int offset = -1;
+};
+
+// pbrt's SAH sweep over e[begin, end) of a node's sorted edges, n_below and
+// n_above being pbrt's counts at begin: the first edge of the lowest cost
+// below infinity, in pbrt's arithmetic. The edges are sorted, so the ones
+// strictly inside (lo, hi), the only candidate planes, are one run: count
+// past those at or below lo, sweep the run, stop at the first at or above
+// hi. The comparisons on the keys are pbrt's float ones.
+inline SweepBest sweep_edges(const EdgeKey *e, int begin, int end, int n_below, int n_above,
+                             const SweepAxis &a)
+{
+    SweepBest best;
+    int i = begin;
+    for (; i < end && edge_order_bits(e[i]) <= a.lo_key; ++i) {
+        if (edge_is_end(e[i]))
+            --n_above;
+        else
+            ++n_below;
     }
-    ThreadJoiner(const ThreadJoiner &) = delete;
-    ThreadJoiner &operator=(const ThreadJoiner &) = delete;
+    for (; i < end && edge_order_bits(e[i]) < a.hi_key; ++i) {
+        const bool is_end = edge_is_end(e[i]);
+        if (is_end)
+            --n_above;
+        const float edge_t = detail::edge_t(e[i]);
+        const float below_sa = 2 * (a.cap + (edge_t - a.lo) * a.rim);
+        const float above_sa = 2 * (a.cap + (a.hi - edge_t) * a.rim);
+        const float p_below = below_sa * a.inv_total_sa;
+        const float p_above = above_sa * a.inv_total_sa;
+        const float eb = (n_above == 0 || n_below == 0) ? a.empty_bonus : 0;
+        const float cost =
+            a.traversal_cost +
+            a.isect_cost * (1 - eb) * (p_below * float(n_below) + p_above * float(n_above));
+        if (cost < best.cost) {
+            best.cost = cost;
+            best.offset = i;
+        }
+        if (!is_end)
+            ++n_below;
+    }
+    return best;
+}
+
+// The end edges in e[begin, end)
+inline int count_ends(const EdgeKey *e, size_t begin, size_t end)
+{
+    int n = 0;
+    for (size_t i = begin; i < end; ++i)
+        n += edge_is_end(e[i]) ? 1 : 0;
+    return n;
+}
+
+// Waits for a posted task however the scope is left (the task works on the
+// scope's data).
+class TaskWaiter {
+public:
+    explicit TaskWaiter(BuildThreads &threads) : threads_(threads) {}
+    ~TaskWaiter()
+    {
+        if (!task)
+            return;
+        try {
+            threads_.wait(*task);
+        } catch (...) {
+            // the scope is being left by another exception already
+        }
+    }
+    TaskWaiter(const TaskWaiter &) = delete;
+    TaskWaiter &operator=(const TaskWaiter &) = delete;
+
+    BuildTask *task = nullptr;
 
 private:
-    std::thread &t_;
+    BuildThreads &threads_;
 };
 
 // One thread's part of the tree: a subtree, numbered from its own root, and
@@ -145,19 +218,120 @@ private:
         // lo_key < t < hi_key as one unsigned comparison: t - lo_key - 1
         // wraps around for t <= lo_key
         const uint32_t width = hi_key > lo_key ? hi_key - lo_key - 1 : 0;
+        auto fill = [=](size_t begin, size_t end) {
+            bool inside = false;
+            for (size_t i = begin; i < end; ++i) {
+                const EdgeKey *k = keys + 6 * size_t(prim_nums[i]);
+                const EdgeKey start = k[0], stop = k[1];
+                e[2 * i] = start;
+                e[2 * i + 1] = stop;
+                inside |= (edge_order_bits(start) - lo_key - 1 < width) |
+                          (edge_order_bits(stop) - lo_key - 1 < width);
+            }
+            return inside;
+        };
         bool inside = false;
-        for (int i = 0; i < n_prims; ++i) {
-            const EdgeKey *k = keys + 6 * size_t(prim_nums[i]);
-            const EdgeKey start = k[0], end = k[1];
-            e[2 * i] = start;
-            e[2 * i + 1] = end;
-            inside |= (edge_order_bits(start) - lo_key - 1 < width) |
-                      (edge_order_bits(end) - lo_key - 1 < width);
+        if (n_prims < kPartsMinPrims) {
+            inside = fill(0, size_t(n_prims));
+        } else {
+            ThreadTeam team(sh_.threads, ThreadTeam::kMaxParts);
+            bool part_inside[ThreadTeam::kMaxParts] = {};
+            team.run([&](int p, int parts) {
+                part_inside[p] = fill(part_begin(size_t(n_prims), p, parts),
+                                      part_begin(size_t(n_prims), p + 1, parts));
+            });
+            for (int p = 0; p < team.parts(); ++p)
+                inside |= part_inside[p];
         }
         if (!inside)
             return nullptr;
-        sort_edges(e, e + 2 * n_prims);
+        if (n_prims < kPartsMinPrims)
+            sort_edges(e, e + 2 * n_prims);
+        else
+            sort_edges_parallel(e, e + 2 * n_prims, sh_.threads);
         return e;
+    }
+
+    // pbrt's sweep of a node's sorted edges e on one axis; on a large node
+    // in parts, each starting from pbrt's counts at its first edge (the
+    // starts and ends before it), their minima combined in order, as the
+    // one sweep would have kept the first of the lowest cost.
+    SweepBest sweep(const EdgeKey *e, int n_prims, const SweepAxis &a)
+    {
+        const int n_edges = 2 * n_prims;
+        if (n_prims < kPartsMinPrims)
+            return sweep_edges(e, 0, n_edges, 0, n_prims, a);
+        ThreadTeam team(sh_.threads, ThreadTeam::kMaxParts);
+        const int parts = team.parts();
+        if (parts == 1)
+            return sweep_edges(e, 0, n_edges, 0, n_prims, a);
+        int ends[ThreadTeam::kMaxParts + 1] = {};
+        team.run([&](int p, int n) {
+            ends[p + 1] = count_ends(e, part_begin(size_t(n_edges), p, n),
+                                     part_begin(size_t(n_edges), p + 1, n));
+        });
+        SweepBest best[ThreadTeam::kMaxParts];
+        team.run([&](int p, int n) {
+            const int begin = int(part_begin(size_t(n_edges), p, n));
+            const int end = int(part_begin(size_t(n_edges), p + 1, n));
+            int ends_before = 0;
+            for (int q = 1; q <= p; ++q)
+                ends_before += ends[q];
+            const int starts_before = begin - ends_before;
+            best[p] = sweep_edges(e, begin, end, starts_before, n_prims - ends_before, a);
+        });
+        SweepBest out;
+        for (int p = 0; p < parts; ++p)
+            if (best[p].cost < out.cost)
+                out = best[p];
+        return out;
+    }
+
+    // The children's primitives, in the order of their edges: the starts
+    // before the split edge e[split] go below, the ends after it above. On
+    // a large node in parts, each writing from where the counts of the
+    // parts before it say.
+    void split_prims(const EdgeKey *e, int n_prims, int split, int *below, int &n_below,
+                     int *above, int &n_above)
+    {
+        const int n_edges = 2 * n_prims;
+        auto write = [=](int begin, int end, int *b, int *a) {
+            const int mid = std::min(std::max(split, begin), end);
+            for (int i = begin; i < mid; ++i)
+                if (!edge_is_end(e[i]))
+                    *b++ = edge_prim(e[i]);
+            for (int i = std::max(mid, split + 1); i < end; ++i)
+                if (edge_is_end(e[i]))
+                    *a++ = edge_prim(e[i]);
+            return std::make_pair(b, a);
+        };
+        if (n_prims < kPartsMinPrims) {
+            const auto ends = write(0, n_edges, below, above);
+            n_below = int(ends.first - below);
+            n_above = int(ends.second - above);
+            return;
+        }
+        ThreadTeam team(sh_.threads, ThreadTeam::kMaxParts);
+        int n_b[ThreadTeam::kMaxParts + 1] = {}, n_a[ThreadTeam::kMaxParts + 1] = {};
+        team.run([&](int p, int n) {
+            const int begin = int(part_begin(size_t(n_edges), p, n));
+            const int end = int(part_begin(size_t(n_edges), p + 1, n));
+            for (int i = begin; i < end; ++i) {
+                const bool is_end = edge_is_end(e[i]);
+                n_b[p + 1] += (i < split && !is_end) ? 1 : 0;
+                n_a[p + 1] += (i > split && is_end) ? 1 : 0;
+            }
+        });
+        for (int p = 1; p <= team.parts(); ++p) {
+            n_b[p] += n_b[p - 1];
+            n_a[p] += n_a[p - 1];
+        }
+        team.run([&](int p, int n) {
+            write(int(part_begin(size_t(n_edges), p, n)), int(part_begin(size_t(n_edges), p + 1, n)),
+                  below + n_b[p], above + n_a[p]);
+        });
+        n_below = n_b[team.parts()];
+        n_above = n_a[team.parts()];
     }
 
     void build_tree(int node_num, const Box &node_bounds, const int *prim_nums, int n_prims,
@@ -192,42 +366,26 @@ private:
             if (!e)
                 continue;
             const int o0 = (axis + 1) % 3, o1 = (axis + 2) % 3;
+            SweepAxis a;
+            a.lo_key = lo_key;
+            a.hi_key = hi_key;
+            a.lo = lo;
+            a.hi = hi;
             // the products pbrt's expression forms first, formed once
-            const float cap = d[o0] * d[o1], rim = d[o0] + d[o1];
-            // The edges are sorted, so the ones strictly inside (lo, hi),
-            // the only candidate planes, are one run: count past those at
-            // or below lo, sweep the run, stop at the first at or above hi.
-            // The comparisons on the keys are pbrt's float ones.
-            const int n_edges = 2 * n_prims;
-            int n_below = 0, n_above = n_prims;
-            int i = 0;
-            for (; i < n_edges && edge_order_bits(e[i]) <= lo_key; ++i) {
-                if (edge_is_end(e[i]))
-                    --n_above;
-                else
-                    ++n_below;
-            }
-            for (; i < n_edges && edge_order_bits(e[i]) < hi_key; ++i) {
-                const bool end = edge_is_end(e[i]);
-                if (end)
-                    --n_above;
-                const float edge_t = detail::edge_t(e[i]);
-                const float below_sa = 2 * (cap + (edge_t - lo) * rim);
-                const float above_sa = 2 * (cap + (hi - edge_t) * rim);
-                const float p_below = below_sa * inv_total_sa;
-                const float p_above = above_sa * inv_total_sa;
-                const float eb = (n_above == 0 || n_below == 0) ? opt.empty_bonus : 0;
-                const float cost = float(opt.traversal_cost) +
-                                   float(opt.isect_cost) * (1 - eb) *
-                                       (p_below * float(n_below) + p_above * float(n_above));
-                if (cost < best_cost) {
-                    best_cost = cost;
-                    best_axis = axis;
-                    best_offset = i;
-                    best_edges = e;
-                }
-                if (!end)
-                    ++n_below;
+            a.cap = d[o0] * d[o1];
+            a.rim = d[o0] + d[o1];
+            a.inv_total_sa = inv_total_sa;
+            a.isect_cost = float(opt.isect_cost);
+            a.traversal_cost = float(opt.traversal_cost);
+            a.empty_bonus = opt.empty_bonus;
+            // pbrt goes on to the next axis only while no split was found,
+            // so best_cost is still infinite here
+            const SweepBest b = sweep(e, n_prims, a);
+            if (b.offset >= 0) {
+                best_cost = b.cost;
+                best_axis = axis;
+                best_offset = b.offset;
+                best_edges = e;
             }
         }
 
@@ -241,12 +399,7 @@ private:
         // the children's primitives, in the order of their edges
         const EdgeKey *e = best_edges;
         int n0 = 0, n1 = 0;
-        for (int i = 0; i < best_offset; ++i)
-            if (!edge_is_end(e[i]))
-                prims0[n0++] = edge_prim(e[i]);
-        for (int i = best_offset + 1; i < 2 * n_prims; ++i)
-            if (edge_is_end(e[i]))
-                prims1[n1++] = edge_prim(e[i]);
+        split_prims(e, n_prims, best_offset, prims0, n0, prims1, n1);
 
         const float t_split = edge_t(e[best_offset]);
         Box b0 = node_bounds, b1 = node_bounds;
@@ -255,25 +408,21 @@ private:
         // the above child on another thread, if one is idle
         std::unique_ptr<SubtreeBuilder> above;
         std::unique_ptr<int[]> above_prims;
-        std::exception_ptr above_error;
-        std::thread above_thread;
-        ThreadJoiner joiner(above_thread);
-        if (n1 >= kForkMinPrims && sh_.take_thread()) {
+        auto build_above = [&, n1, depth, bad_refines, level](int) {
+            above->build(b1, above_prims.get(), n1, depth - 1, bad_refines, level + 1);
+        };
+        BuildTask above_task;
+        TaskWaiter waiter(sh_.threads);
+        if (n1 >= kForkMinPrims && sh_.threads.take()) {
             try {
                 above.reset(new SubtreeBuilder(sh_, size_t(n1), depth - 1));
                 above_prims.reset(new int[size_t(n1)]);
                 std::copy(prims1, prims1 + n1, above_prims.get());
-                above_thread = std::thread([&, n1, depth, bad_refines, level] {
-                    try {
-                        above->build(b1, above_prims.get(), n1, depth - 1, bad_refines,
-                                     level + 1);
-                    } catch (...) {
-                        above_error = std::current_exception();
-                    }
-                    sh_.spare_threads.fetch_add(1);
-                });
+                above_task.set(build_above);
+                sh_.threads.post(above_task);
+                waiter.task = &above_task;
             } catch (...) {
-                sh_.spare_threads.fetch_add(1);
+                sh_.threads.give();
                 above.reset();
             }
         }
@@ -290,12 +439,9 @@ private:
                        bad_refines, level + 1);
             return;
         }
-        // this thread is idle while it waits: another subtree may use it
-        sh_.spare_threads.fetch_add(1);
-        above_thread.join();
-        sh_.spare_threads.fetch_sub(1);
-        if (above_error)
-            std::rethrow_exception(above_error);
+        // this thread is idle while it waits: it runs other tasks meanwhile
+        waiter.task = nullptr;
+        sh_.threads.wait(above_task);
         splice(*above);
     }
 
@@ -310,9 +456,8 @@ KdTree build_sah_kdtree(const std::vector<Box> &prim_bounds, const Box &world,
                         const BuildOptions &opt, int max_depth, unsigned threads)
 {
     const size_t n = prim_bounds.size();
-    BuildShared sh;
+    BuildShared sh(std::max(1u, threads));
     sh.opt = opt;
-    sh.spare_threads = int(std::max(1u, threads)) - 1;
     reserve_huge(sh.keys, 6 * n);
     for (size_t p = 0; p < n; ++p) {
         for (int axis = 0; axis < 3; ++axis) {

@@ -4,7 +4,8 @@
 // presorted, reversed, and McIlroy's adversary against median-of-three
 // quicksort (which drives introsort into its heap-sort fallback); the
 // sorting network that sorts its short runs (kdtree_edge_small_sort.hpp)
-// by the 0-1 principle and against std::stable_sort.
+// by the 0-1 principle and against std::stable_sort; the same sort on
+// several threads (kdtree_edge_sort_parallel.hpp) against std::sort.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 
 #include "../../api/src/kdtree_edge_small_sort.hpp"
 #include "../../api/src/kdtree_edge_sort.hpp"
+#include "../../api/src/kdtree_edge_sort_parallel.hpp"
 #include "rng.hpp"
 
 using fpgray::detail::EdgeKey;
@@ -36,6 +38,21 @@ void expect_same_as_std_sort(const std::vector<uint32_t> &ranks, const char *wha
     std::sort(theirs.begin(), theirs.end(),
               [](EdgeKey a, EdgeKey b) { return fpgray::detail::edge_less(a, b); });
     ASSERT_EQ(mine, theirs) << what << ", " << ranks.size() << " edges";
+}
+
+// The parallel sort on 1 + spare threads, sides from fork_min edges on
+// handed to the others, against std::sort; every thread idle again after.
+void expect_parallel_same_as_std_sort(const std::vector<uint32_t> &ranks, int spare,
+                                      ptrdiff_t fork_min, const char *what)
+{
+    std::vector<EdgeKey> mine = edges_of(ranks), theirs = mine;
+    fpgray::detail::BuildThreads threads(unsigned(1 + spare));
+    fpgray::detail::sort_edges_parallel(mine.data(), mine.data() + mine.size(), threads, fork_min);
+    std::sort(theirs.begin(), theirs.end(),
+              [](EdgeKey a, EdgeKey b) { return fpgray::detail::edge_less(a, b); });
+    ASSERT_EQ(mine, theirs) << what << ", " << ranks.size() << " edges, " << spare
+                            << " spare threads, forks from " << fork_min;
+    ASSERT_EQ(threads.spare(), spare) << what << ": threads not given back, or given twice";
 }
 
 // McIlroy, "A killer adversary for quicksort" (1999): values fixed lazily as
@@ -88,6 +105,37 @@ TEST(EdgeSort, SamePermutationAsStdSort)
         }
     for (size_t n : {100, 5000, 40000})
         expect_same_as_std_sort(quicksort_adversary(n), "quicksort adversary");
+}
+
+TEST(EdgeSort, ParallelSortSamePermutationAsStdSort)
+{
+    fpgtest::Rng rng(5);
+    for (int spare : {1, 3})
+        for (ptrdiff_t fork_min : {ptrdiff_t(2), ptrdiff_t(300), ptrdiff_t(5000)}) {
+            for (size_t n : {0, 1, 16, 17, 100, 5000, 70001})
+                for (uint32_t distinct : {1u, 4u, 1u << 30}) {
+                    std::vector<uint32_t> r(n);
+                    for (auto &x : r)
+                        x = rng.below(distinct);
+                    expect_parallel_same_as_std_sort(r, spare, fork_min, "random");
+                    std::sort(r.begin(), r.end());
+                    expect_parallel_same_as_std_sort(r, spare, fork_min, "sorted");
+                }
+            // the depth limit carried into the forked sides: the adversary
+            // reaches the heap sort on one of them
+            for (size_t n : {5000, 40000}) {
+                std::vector<uint32_t> r = quicksort_adversary(n);
+                expect_parallel_same_as_std_sort(r, spare, fork_min, "quicksort adversary");
+                for (auto &x : r)
+                    x /= 2;  // ties, whose order the heap sort decides
+                expect_parallel_same_as_std_sort(r, spare, fork_min, "adversary, halved");
+            }
+        }
+    // the builder's own threshold, on an input long enough to fork at it
+    std::vector<uint32_t> r(300001);
+    for (auto &x : r)
+        x = rng.below(1000);
+    expect_parallel_same_as_std_sort(r, 1, fpgray::detail::kParallelSortMin, "random");
 }
 
 // A comparator network sorts every input if it sorts every input of 0s and
