@@ -171,6 +171,28 @@ TEST(BuilderIdentity, LatticeTrianglesWithHugeCountsOfEqualEdges)
     EXPECT_GT(leaf_refs, 0u);
 }
 
+// A row of n equal triangles, one per unit along x: the SAH costs of the
+// planes either side of the gap in the middle are equal (equal counts, and
+// p_below + p_above exact), and the middle is where a large node's sweep is
+// cut in two parts for two threads. pbrt keeps the first of equal costs;
+// so must the parts' minima when combined.
+Mesh triangle_row(size_t n)
+{
+    Mesh m;
+    for (size_t i = 0; i < n; ++i) {
+        const float x = float(i);
+        const float a[3] = {x, 0, 0}, b[3] = {x + 0.5f, 1, 0}, c[3] = {x, 1, 1};
+        add_triangle(m, a, b, c);
+    }
+    return m;
+}
+
+TEST(BuilderIdentity, EqualCostsInDifferentPartsOfTheSweep)
+{
+    for (size_t n : {8192, 16384, 20000})
+        expect_same_tree(triangle_row(n), BuildOptions(), "row of " + std::to_string(n));
+}
+
 TEST(BuilderIdentity, NegativeZeroBesidePositiveZero)
 {
     // -0 and +0 are equal edges; the split plane keeps the sign of the edge
