@@ -37,8 +37,8 @@ namespace {
 // Below this many primitives a subtree is not worth a thread of its own.
 constexpr int kForkMinPrims = 2048;
 // From this many primitives on, a node's own steps are cut into parts for
-// idle threads (a thread costs tens of microseconds to start; each step of
-// such a node takes hundreds).
+// idle threads (handing a part over costs microseconds; each step of such a
+// node takes a hundred or more).
 constexpr int kPartsMinPrims = 8192;
 
 // What every thread of one build reads, and the count of idle threads.
@@ -456,7 +456,9 @@ KdTree build_sah_kdtree(const std::vector<Box> &prim_bounds, const Box &world,
                         const BuildOptions &opt, int max_depth, unsigned threads)
 {
     const size_t n = prim_bounds.size();
-    BuildShared sh(std::max(1u, threads));
+    // a build too small to fork anything starts no workers (a thread's
+    // start and join cost more than such a build)
+    BuildShared sh(n >= size_t(kForkMinPrims) ? std::max(1u, threads) : 1u);
     sh.opt = opt;
     reserve_huge(sh.keys, 6 * n);
     for (size_t p = 0; p < n; ++p) {
