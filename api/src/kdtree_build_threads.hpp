@@ -105,9 +105,12 @@ public:
     {
         if (idle_meanwhile)
             give();
+        unsigned spins = 0;
         while (!t.done.load(std::memory_order_acquire))
-            if (!run_one())
-                pause();
+            if (run_one())
+                spins = 0;
+            else
+                pause(spins);
         if (idle_meanwhile)
             spare_.fetch_sub(1);
         if (t.error)
@@ -115,11 +118,21 @@ public:
     }
 
 private:
-    static void pause()
+    // Spins, and after kSpinsBeforeYield idle turns in a row also yields:
+    // with more threads than free cores (another program's threads, a
+    // 3-thread build on 2 cores) a worker that only spun would keep the
+    // core from the thread that holds the work until its time slice ends.
+    static constexpr unsigned kSpinsBeforeYield = 1024;
+    static void pause(unsigned &spins)
     {
+        if (spins < kSpinsBeforeYield) {
+            ++spins;
 #if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
+            __builtin_ia32_pause();
 #endif
+        } else {
+            std::this_thread::yield();
+        }
     }
 
     // Runs the newest queued task, if there is one.
@@ -149,9 +162,12 @@ private:
 
     void work()
     {
+        unsigned spins = 0;
         while (!stop_.load(std::memory_order_relaxed))
-            if (!run_one())
-                pause();
+            if (run_one())
+                spins = 0;
+            else
+                pause(spins);
     }
 
     std::atomic<int> spare_{0};
