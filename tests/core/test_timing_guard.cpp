@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -79,11 +80,13 @@ inIntersectRay card_ray(const TestRay &r, uint32_t id)
 // camera rays and one bounce each, traced on the test's median tree
 const MeshTraces &mesh_traces(const std::string &name)
 {
-    static std::vector<std::pair<std::string, MeshTraces *>> cache;
+    // owned, so that LeakSanitizer sees the traces freed at exit
+    static std::vector<std::pair<std::string, std::unique_ptr<MeshTraces>>> cache;
     for (auto &c : cache)
         if (c.first == name)
             return *c.second;
-    auto *m = new MeshTraces;
+    auto owned = std::make_unique<MeshTraces>();
+    MeshTraces *m = owned.get();
     const fpgray::Mesh mesh = fpgray::load_mesh(scene_path(name));
     const CardImage img = build_median_image(mesh);
     m->lines.resize(img.first_line + img.lines.size());
@@ -113,7 +116,7 @@ const MeshTraces &mesh_traces(const std::string &name)
         m->rays[i] = {m->tr[i].ops, uint32_t(m->tr[i].n), 0, sc.node_base, sc.prim_base,
                       sc.primidx_base};
     }
-    cache.emplace_back(name, m);
+    cache.emplace_back(name, std::move(owned));
     return *m;
 }
 
