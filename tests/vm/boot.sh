@@ -53,11 +53,13 @@ for b in "${bins[@]}"; do
   esac
 done
 # data directories at the paths the programs were built with (a path may
-# go through "..": the directory before it must exist too)
+# go through "..": the directory before it must exist too). The guest has
+# no symlinks, so the copy goes where the path leads textually: a
+# ../shared that is a symlink on the host is a directory in the guest.
 for d in ${FPGRAY_VM_DIRS:-}; do
-  real=$(realpath "$d")
-  mkdir -p "$img$real" "$img${d%%/..*}"
-  cp -r "$real/." "$img$real/"
+  logical=$(realpath -s "$d")
+  mkdir -p "$img$logical" "$img${d%%/..*}"
+  cp -rL "$d/." "$img$logical/"
 done
 i=0
 for t in "${tests[@]}"; do
