@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "card_rig.hpp"
 #include "median_tree.hpp"
 #include "rays.hpp"
 #include "scenes.hpp"
@@ -62,20 +63,6 @@ struct MeshTraces {
             fpg_kd_trace_free(&t);
     }
 };
-
-inIntersectRay card_ray(const TestRay &r, uint32_t id)
-{
-    inIntersectRay in{};
-    in.ox = r.o[0];
-    in.oy = r.o[1];
-    in.oz = r.o[2];
-    in.dx = r.d[0];
-    in.dy = r.d[1];
-    in.dz = r.d[2];
-    in.rtmax = r.tmax;
-    in.rayid = id;
-    return in;
-}
 
 // camera rays and one bounce each, traced on the test's median tree
 const MeshTraces &mesh_traces(const std::string &name)

@@ -77,20 +77,6 @@ struct Ram {
     }
 };
 
-inIntersectRay card_ray(const TestRay &r, uint32_t id)
-{
-    inIntersectRay in{};
-    in.ox = r.o[0];
-    in.oy = r.o[1];
-    in.oz = r.o[2];
-    in.dx = r.d[0];
-    in.dy = r.d[1];
-    in.dz = r.d[2];
-    in.rtmax = r.tmax;
-    in.rayid = id;
-    return in;
-}
-
 class TimingScene : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(TimingScene, TraceNeverChangesTheResultAndMatchesTheStepCount)

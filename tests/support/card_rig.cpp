@@ -92,19 +92,25 @@ void CardRig::load_image(const CardImage &img, uint32_t slot)
     chgscn({s});
 }
 
+inIntersectRay card_ray(const TestRay &r, uint32_t id)
+{
+    inIntersectRay in{};
+    in.ox = r.o[0];
+    in.oy = r.o[1];
+    in.oz = r.o[2];
+    in.dx = r.d[0];
+    in.dy = r.d[1];
+    in.dz = r.d[2];
+    in.rtmax = r.tmax;
+    in.rayid = id;
+    return in;
+}
+
 std::vector<inIntersectRay> CardRig::to_card_rays(const std::vector<TestRay> &rays)
 {
     std::vector<inIntersectRay> out(rays.size());
-    for (size_t i = 0; i < rays.size(); ++i) {
-        out[i].rayid = uint32_t(i);
-        out[i].ox = rays[i].o[0];
-        out[i].oy = rays[i].o[1];
-        out[i].oz = rays[i].o[2];
-        out[i].dx = rays[i].d[0];
-        out[i].dy = rays[i].d[1];
-        out[i].dz = rays[i].d[2];
-        out[i].rtmax = rays[i].tmax;
-    }
+    for (size_t i = 0; i < rays.size(); ++i)
+        out[i] = card_ray(rays[i], uint32_t(i));
     return out;
 }
 

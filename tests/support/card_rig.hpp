@@ -17,6 +17,9 @@ namespace fpgtest {
 
 fpg_card_config default_config();
 
+// One test ray as the card's KdINT input block, with ray id `id`.
+inIntersectRay card_ray(const TestRay &r, uint32_t id);
+
 class CardRig {
 public:
     explicit CardRig(const fpg_card_config &cfg = default_config());
