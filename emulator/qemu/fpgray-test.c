@@ -1007,36 +1007,59 @@ static void test_outbuf_limits(void)
  * descriptor of a 5000-block NOP posted at once, nothing overflows, every
  * block comes back.
  */
+/*
+ * A NOP of n blocks (pattern seed `seed`) in whole DMA periods: the stream
+ * written to IN_BUF and a read and a write descriptor per period posted,
+ * no doorbell rung. Returns the stream; *last is the last descriptor.
+ */
+static uint32_t *post_nop_periods(Card *c, uint32_t n, uint32_t seed,
+                                  uint32_t *last)
+{
+    const uint32_t periods = (n + 1 + 1023) / 1024;
+    uint32_t *in = pattern(n + 1, seed), i;
+
+    in[0] = FPG_CMD(FPG_OP_NOP, n);
+    in[1] = in[2] = in[3] = 0;
+    dma_setup(c);
+    qtest_memset(c->qts, IN_BUF, 0, periods * FPG_DMA_PERIOD_BYTES);
+    qtest_bufwrite(c->qts, IN_BUF, in, (n + 1) * 16);
+    *last = 0;
+    for (i = 0; i < periods; i++) {
+        put_desc(c, false, OUT_BUF + i * FPG_DMA_PERIOD_BYTES,
+                 FPG_DMA_PERIOD_BYTES, 0);
+        *last = put_desc(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES,
+                         FPG_DMA_PERIOD_BYTES, 0);
+    }
+    return in;
+}
+
+/* The NOP of post_nop_periods came back whole and left the card clean. */
+static void check_nop_echo(Card *c, const uint32_t *in, uint32_t n)
+{
+    uint32_t *out = g_malloc(n * 16);
+
+    qtest_bufread(c->qts, OUT_BUF, out, n * 16);
+    g_assert_cmpint(memcmp(out, in + 4, n * 16), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
+    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    g_free(out);
+}
+
 static void test_flow_control_small_outbuf(void)
 {
     static const char *const props[] = { ",outbuf=1024", ",outbuf=1500" };
-    const uint32_t n = 5000, periods = (n + 1 + 1023) / 1024;
-    uint32_t k, i, last = 0;
+    const uint32_t n = 5000;
+    uint32_t k, last;
 
     for (k = 0; k < ARRAY_SIZE(props); k++) {
         Card *c = card_open(props[k]);
-        uint32_t *in = pattern(n + 1, 31), *out = g_malloc(periods * 1024 * 16);
+        uint32_t *in = post_nop_periods(c, n, 31, &last);
 
-        in[0] = FPG_CMD(FPG_OP_NOP, n);
-        in[1] = in[2] = in[3] = 0;
-        dma_setup(c);
-        qtest_memset(c->qts, IN_BUF, 0, periods * FPG_DMA_PERIOD_BYTES);
-        qtest_bufwrite(c->qts, IN_BUF, in, (n + 1) * 16);
-        for (i = 0; i < periods; i++) {
-            put_desc(c, false, OUT_BUF + i * FPG_DMA_PERIOD_BYTES,
-                     FPG_DMA_PERIOD_BYTES, 0);
-            last = put_desc(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES,
-                            FPG_DMA_PERIOD_BYTES, 0);
-        }
         ring(c, true, last); /* input first: an idle card answers empty words */
         ring(c, false, last);
         g_assert(wait_done(c, false, last) & FPG_DONE_VALID);
-        qtest_bufread(c->qts, OUT_BUF, out, n * 16);
-        g_assert_cmpint(memcmp(out, in + 4, n * 16), ==, 0);
-        g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
-        g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+        check_nop_echo(c, in, n);
         g_free(in);
-        g_free(out);
         card_close(c);
     }
 }
@@ -1054,22 +1077,11 @@ static void test_flow_control_small_outbuf(void)
  */
 static void test_doorbell_during_idle_round(void)
 {
-    const uint32_t n = 5000, periods = (n + 1 + 1023) / 1024;
+    const uint32_t n = 5000;
     Card *c = card_open(",outbuf=1500,x-idle-delay-us=400000");
-    uint32_t *in = pattern(n + 1, 37), *out = g_malloc(periods * 1024 * 16);
-    uint32_t i, last = 0;
+    uint32_t last;
+    uint32_t *in = post_nop_periods(c, n, 37, &last);
 
-    in[0] = FPG_CMD(FPG_OP_NOP, n);
-    in[1] = in[2] = in[3] = 0;
-    dma_setup(c);
-    qtest_memset(c->qts, IN_BUF, 0, periods * FPG_DMA_PERIOD_BYTES);
-    qtest_bufwrite(c->qts, IN_BUF, in, (n + 1) * 16);
-    for (i = 0; i < periods; i++) {
-        put_desc(c, false, OUT_BUF + i * FPG_DMA_PERIOD_BYTES,
-                 FPG_DMA_PERIOD_BYTES, 0);
-        last = put_desc(c, true, IN_BUF + i * FPG_DMA_PERIOD_BYTES,
-                        FPG_DMA_PERIOD_BYTES, 0);
-    }
     /* past the worker's first, idle, round at start-up */
     g_usleep(600 * 1000);
     ring(c, true, last);
@@ -1079,12 +1091,8 @@ static void test_doorbell_during_idle_round(void)
     g_assert_cmphex(qtest_readl(c->qts, TABLE_RD + 4), ==, 0);
     ring(c, false, last);
     g_assert(wait_done(c, false, last) & FPG_DONE_VALID);
-    qtest_bufread(c->qts, OUT_BUF, out, n * 16);
-    g_assert_cmpint(memcmp(out, in + 4, n * 16), ==, 0);
-    g_assert_cmpuint(reg(c, FPG_REG_ERROR), ==, 0);
-    g_assert_cmpuint(reg(c, FPG_REG_FINISHED), ==, 0);
+    check_nop_echo(c, in, n);
     g_free(in);
-    g_free(out);
     card_close(c);
 }
 
