@@ -35,7 +35,17 @@ timeout_s=${FPGRAY_VM_TIMEOUT:-600}
 img=$(mktemp -d)
 # shellcheck disable=SC2034  # used by the EXIT trap's time line
 t0=$(date +%s)
-trap 'rm -rf "$img"; [ -n "${FPGRAY_VM_INTERACTIVE:-}" ] || echo "time vm $name: $(( $(date +%s) - t0 )) s"' EXIT
+# CPU seconds (user + sys) of this script's finished children (QEMU, the
+# cpio), into $vm_cpu: what the VM costs whatever else the machine runs
+# (`times` in this shell itself: in a $(...) subshell it sees only its own)
+vm_cpu() {
+  times > "$img.times"
+  vm_cpu=$(sed -n 2p "$img.times" |
+    awk '{ n = 0; for (i = 1; i <= 2; i++) { split($i, t, /[ms]/); n += t[1] * 60 + t[2] } printf "%d", n }')
+  rm -f "$img.times"
+}
+trap 'rm -rf "$img"; [ -n "${FPGRAY_VM_INTERACTIVE:-}" ] ||
+  { vm_cpu; echo "time vm $name: $(( $(date +%s) - t0 )) s, $vm_cpu s CPU"; }' EXIT
 mkdir -p "$img"/{bin,sbin,proc,sys,dev,tmp,tests,lib,lib64,usr/bin,modules}
 cp /bin/busybox "$img/bin/busybox"
 add_bin() {  # a program and the libraries ldd names, at their own paths
@@ -93,18 +103,22 @@ cpu=""
 if [ -n "${FPGRAY_VM_INTERACTIVE:-}" ]; then
   # shellcheck disable=SC2086
   exec "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults -machine q35 \
-    -accel "$accel" $cpu -smp 2 -m 1024M -nographic -no-reboot -serial mon:stdio \
+    -accel "$accel" $cpu -smp 2,sockets=2,cores=1,threads=1 -m 1024M -nographic -no-reboot -serial mon:stdio \
     -kernel "$kernel" -initrd "$vm/$name.cpio" \
     -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend fpgray.shell=1" \
     -device isa-debug-exit,iobase=0xf4,iosize=0x04 $devices
 fi
 log=$vm/$name.log
 # no_timer_check: under TCG on a loaded host the kernel's check of the
-# IO-APIC timer can fail and panic the boot; the emulated timer is fine
+# IO-APIC timer can fail and panic the boot; the emulated timer is fine.
+# Two CPUs as two sockets: the debug kernel has no ACPI and finds its CPUs
+# in SeaBIOS's MP table, which lists one CPU per package; QEMU's default
+# topology for -smp 2 is one package of two cores, and that kernel then
+# ran on one CPU
 set +e
 # shellcheck disable=SC2086
 timeout "$timeout_s" "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults \
-  -machine q35 -accel "$accel" $cpu -smp 2 -m 1024M -nographic -no-reboot -serial stdio \
+  -machine q35 -accel "$accel" $cpu -smp 2,sockets=2,cores=1,threads=1 -m 1024M -nographic -no-reboot -serial stdio \
   -kernel "$kernel" -initrd "$vm/$name.cpio" \
   -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend ${FPGRAY_VM_APPEND:-} ${FPGRAY_VM_SHOW:+fpgray.show=1}" \
   -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
@@ -114,7 +128,7 @@ set -e
 if [ "$rc" -eq 124 ]; then
   echo "vm $name: the guest hung; killed after ${timeout_s}s (log: $log)"
 fi
-grep -E '^GUEST-(PASS|FAIL)' "$log" | sed "s/^/  vm $name: /" || true
+grep -E '^GUEST-(PASS|FAIL|TIME)' "$log" | sed "s/^/  vm $name: /" || true
 if [ -n "${FPGRAY_VM_SHOW:-}" ]; then
   sed -n '/FPGRAY-GUEST-START/,/^GUEST-RESULT/p' "$log" | grep -av 'GUEST-' || true
 fi

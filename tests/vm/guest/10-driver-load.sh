@@ -1,3 +1,6 @@
+# the guest runs the driver on the two CPUs boot.sh gives it (-smp 2): the
+# concurrency tests mean nothing on one
+[ "$(nproc)" -ge 2 ] || { echo "the guest sees $(nproc) CPU(s), boot.sh gave it 2"; exit 1; }
 # insmod binds every card: /dev/fpgrayN, the probe message, sysfs
 # module parameters from the kernel command line: fpgray.params=a=1,b=2
 params=$(sed -n 's/.*fpgray\.params=\([^ ]*\).*/\1/p' /proc/cmdline | tr ',' ' ')

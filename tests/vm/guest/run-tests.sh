@@ -1,6 +1,7 @@
 # The guest's test runner, sourced by init (and run on the host by
 # tests/vm/runner-test.sh): every $tests/*.sh in order, each passing by
-# exit 0; prints GUEST-PASS/GUEST-FAIL per test and one GUEST-RESULT line.
+# exit 0; prints GUEST-PASS/GUEST-FAIL and GUEST-TIME per test and one
+# GUEST-RESULT line.
 # With fpgray.show=1 on the command line the output is shown as it comes;
 # the status is still the test's own, never that of the pipe's last command.
 cmdline=${FPGRAY_CMDLINE:-/proc/cmdline}
@@ -11,6 +12,7 @@ fail=0
 for t in "$tests"/*.sh; do
   [ -f "$t" ] || continue
   name=$(basename "$t" .sh)
+  t0=$(date +%s)
   if grep -q fpgray.show=1 "$cmdline"; then
     { sh "$t" 2>&1; echo $? > "$tmp/status"; } | tee "$tmp/out"
     st=$(cat "$tmp/status")
@@ -26,5 +28,7 @@ for t in "$tests"/*.sh; do
     sed 's/^/    /' "$tmp/out"
     fail=$((fail + 1))
   fi
+  # where a guest's minutes go (guest clock: under TCG close to the host's)
+  echo "GUEST-TIME $name $(( $(date +%s) - t0 )) s"
 done
 echo "GUEST-RESULT $pass passed, $fail failed"
