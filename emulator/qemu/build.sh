@@ -2,7 +2,7 @@
 # Build qemu-system-x86_64 with the FPGRay device from Debian's qemu source
 # package. The source tree and its build live in the cache,
 # ${FPGRAY_CACHE:-~/.cache/fpgray}/qemu-<source package version>, shared by
-# every checkout (a cold build is 1500 compile steps; fresh clones then
+# every checkout (a cold build is about 1000 compile steps; fresh clones then
 # recompile only the device and the card model). The checkout's sources are
 # linked (not copied) into the tree, so an edit rebuilds in seconds; a lock
 # keeps two checkouts from building at once. BUILD_DIR gets copies of the
@@ -39,11 +39,18 @@ mkdir -p "$cache"
 exec 9> "$cache/.lock"
 flock 9
 tree="$cache/src-$vdir"
-bld="$cache/build-$vdir"
+# the configure line and the device set (guest-devices.mak) name the build
+# directory: a change to either configures a new one
+config=(--target-list=x86_64-softmmu --without-default-features
+        --enable-kvm --enable-tcg --enable-fdt=system --disable-docs --disable-tools
+        --disable-debug-info --without-default-devices --with-devices-x86_64=fpgray-guest)
+devices=$root/emulator/qemu/guest-devices.mak
+conf_key=$( { echo "${config[*]}"; cat "$devices"; } | sha256sum | cut -c1-12)
+bld="$cache/build-$vdir-$conf_key"
 
 if [ ! -f "$tree/.fpgray-extracted" ]; then
   echo "build.sh: fetching qemu $ver source" >&2
-  rm -rf "$cache/dl" "$tree" "$bld"
+  rm -rf "$cache/dl" "$tree" "$cache"/build-"$vdir"*
   mkdir -p "$cache/dl"
   (cd "$cache/dl" && apt-get source --download-only "qemu=$ver" >&2)
   dpkg-source -x "$cache"/dl/qemu_*.dsc "$tree" >&2
@@ -94,11 +101,12 @@ if [ -n "${FPGRAY_QEMU_PREPARE_ONLY:-}" ]; then
   exit 0
 fi
 
+cmp -s "$devices" "$tree/configs/devices/x86_64-softmmu/fpgray-guest.mak" ||
+  cp "$devices" "$tree/configs/devices/x86_64-softmmu/fpgray-guest.mak"
 if [ ! -f "$bld/build.ninja" ]; then
+  rm -rf "$bld"
   mkdir -p "$bld"
-  (cd "$bld" && "$tree/configure" --target-list=x86_64-softmmu --without-default-features \
-      --enable-kvm --enable-tcg --enable-fdt=system --disable-docs --disable-tools \
-      --disable-debug-info >&2)
+  (cd "$bld" && "$tree/configure" "${config[@]}" >&2) || { rm -rf "$bld"; exit 1; }
 fi
 # The tree is shared: another checkout may have linked its sources in since
 # this one built, and ninja goes by modification times, which an older
