@@ -29,6 +29,12 @@ endif()
 set(FPGRAY_SCENES_DIR "${_scenes}" CACHE PATH "Directory with the test meshes")
 
 add_compile_options(-Wall -Wextra -Wshadow)
+# the sanitizer builds keep line tables only (-g1, after the build type's
+# -g: the last one counts): the reports' stack traces need nothing more,
+# and full debug info is a third of these builds' compile time
+if(FPGRAY_SANITIZE OR FPGRAY_TSAN)
+  add_compile_options(-g1)
+endif()
 if(FPGRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
