@@ -959,19 +959,31 @@ static void test_mmio_during_longest_batch(void)
  * Defect 12: unplug during the longest batch. Unrealize must neither wait
  * for the batch nor leave the device half torn down: the unplug completes
  * at once, the monitor answers, and the guest's memory is left alone.
+ * "At once" is measured against an unplug of an idle second card in the
+ * same VM while the first one's batch runs: on a loaded host both wait
+ * for the scheduler alike (seconds at load 13), and only waiting for the
+ * batch's rays makes the busy card's unplug the longer one.
  */
+static gint64 unplug_us(Card *c, const char *id, uint8_t slot)
+{
+    gint64 t0 = g_get_monotonic_time();
+
+    qpci_unplug_acpi_device_test(c->qts, id, slot);
+    return g_get_monotonic_time() - t0;
+}
+
 static void test_unplug_during_longest_batch(void)
 {
-    Card *c = card_open(",id=fp0");
-    gint64 t0;
+    Card *c = card_open(",id=fp0 -device fpgray,id=fp1,addr=05.0");
+    gint64 idle, busy;
 
     start_longest_batch(c, 4096);
     qtest_memset(c->qts, OUT_BUF, 0x5a, FPG_DMA_PERIOD_BYTES);
-    t0 = g_get_monotonic_time();
-    qpci_unplug_acpi_device_test(c->qts, "fp0", 4);
-    g_test_message("unplug took %" PRId64 " us",
-                   g_get_monotonic_time() - t0);
-    g_assert_cmpint(g_get_monotonic_time() - t0, <, 1000 * 1000);
+    idle = unplug_us(c, "fp1", 5);
+    busy = unplug_us(c, "fp0", 4);
+    g_test_message("unplug of the idle card took %" PRId64 " us, of the busy "
+                   "one %" PRId64 " us", idle, busy);
+    g_assert_cmpint(busy, <, 2 * idle + 1000 * 1000);
     g_assert_cmpint(qmp_status_us(c), <, 100 * 1000);
     g_usleep(300 * 1000);
     g_assert_cmphex(qtest_readl(c->qts, OUT_BUF), ==, 0x5a5a5a5a);
