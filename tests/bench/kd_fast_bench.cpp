@@ -11,9 +11,12 @@
 //                        [--stats]   (per ray: nodes, leaves, triangle tests, repeats)
 //                        [--two-threads]   (wall time of two plain threads, each on
 //                        its half of the rays, against one: the card's pool left out)
+//                        [--locality]   (where a ray's time goes: the same rays in
+//                        other orders, run twice, and with the copy's lines flushed)
 #include <time.h>
 
 #include <algorithm>
+#include <random>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -43,6 +46,111 @@ double cpu_now()
     return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
+// A Morton code of the ray's origin in the scene's box (10 bits an axis)
+// under its direction octant: rays next to each other in this order start
+// close together and go the same way.
+uint64_t locality_key(const fpg_host_scene &hs, const inIntersectRay &r)
+{
+    const float o[3] = {r.ox, r.oy, r.oz};
+    uint32_t q[3];
+    for (int k = 0; k < 3; ++k) {
+        const float u = (o[k] - hs.bmin[k]) / (hs.bmax[k] - hs.bmin[k]);
+        q[k] = uint32_t(std::min(std::max(u, 0.f), 1.f) * 1023);
+    }
+    uint64_t m = 0;
+    for (int b = 9; b >= 0; --b)
+        for (int k = 0; k < 3; ++k)
+            m = (m << 1) | ((q[k] >> b) & 1);
+    const uint64_t octant = (r.dx < 0) | ((r.dy < 0) << 1) | ((r.dz < 0) << 2);
+    return (octant << 30) | m;
+}
+
+// --locality: the fast path's time per ray (ns) on the same rays run in
+// other ways, to tell cache misses from arithmetic. Orders: as generated
+// (pixel order), shuffled, sorted by locality_key (whole set, and within
+// windows of 512 rays, the library's DMA period), and every ray twice in a
+// row (the second run finds its lines in cache: the cost without misses).
+// Then 300 single rays, each after flushing (clflush) the scene copy's
+// lines: all of them, the nodes only, the ids and triangles only, none
+// (the ray run just before), and all again for a ray just run (its branches
+// seen once: what the branch predictor adds).
+void locality(const char *name, const char *pass, const fpg_host_scene &hs,
+              const std::vector<fpg_kd_job> &jobs, int reps)
+{
+    auto sorted = [&](size_t window) {
+        std::vector<fpg_kd_job> v(jobs);
+        for (size_t w = 0; w < v.size(); w += window)
+            std::stable_sort(v.begin() + long(w), v.begin() + long(std::min(v.size(), w + window)),
+                             [&](const fpg_kd_job &a, const fpg_kd_job &b) {
+                                 return locality_key(hs, *a.in) < locality_key(hs, *b.in);
+                             });
+        return v;
+    };
+    std::vector<fpg_kd_job> shuffled(jobs), twice;
+    std::mt19937 rng(1);
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    for (const auto &j : jobs) {
+        twice.push_back(j);
+        twice.push_back(j);
+    }
+    const std::vector<fpg_kd_job> sorted_all = sorted(jobs.size()), sorted_512 = sorted(512);
+    const std::vector<fpg_kd_job> *sets[] = {&jobs, &shuffled, &sorted_all, &sorted_512, &twice};
+    double best[5] = {1e9, 1e9, 1e9, 1e9, 1e9};
+    for (int rep = 0; rep < reps; ++rep)
+        for (int k = 0; k < 5; ++k) {
+            const double c0 = cpu_now();
+            fpg_kd_fast_run(sets[k]->data(), sets[k]->size());
+            best[k] = std::min(best[k], cpu_now() - c0);
+        }
+    const double n = double(jobs.size());
+    std::printf("%s %s: ns per ray: in order %.0f, shuffled %.0f, sorted %.0f, sorted in 512s %.0f, "
+                "run again at once %.0f\n",
+                name, pass, 1e9 * best[0] / n, 1e9 * best[1] / n, 1e9 * best[2] / n,
+                1e9 * best[3] / n, 1e9 * (best[4] - best[0]) / n);
+#if defined(__x86_64__)
+    auto flush = [](const void *p, size_t bytes) {
+        for (size_t o = 0; o < bytes; o += 64)
+            __builtin_ia32_clflush(static_cast<const char *>(p) + o);
+        __builtin_ia32_mfence();
+    };
+    const auto flush_nodes = [&] { flush(hs.nodes, hs.nnodes * sizeof(*hs.nodes)); };
+    const auto flush_leaves = [&] {
+        flush(hs.tris, hs.ntris * sizeof(*hs.tris));
+        flush(hs.refs, hs.nrefs * sizeof(*hs.refs));
+    };
+    using Clock = std::chrono::steady_clock;
+    auto timed = [](const fpg_kd_job &j) {
+        const auto t0 = Clock::now();
+        fpg_kd_fast_run(&j, 1);
+        return std::chrono::duration<double>(Clock::now() - t0).count();
+    };
+    const size_t N = std::min<size_t>(300, jobs.size());
+    double cold = 0, cold_again = 0, nodes = 0, leaves = 0, hot = 0, clock = 0;
+    for (size_t i = 0; i < N; ++i) {
+        const fpg_kd_job &j = jobs[(i * 7919) % jobs.size()];
+        flush_nodes();
+        flush_leaves();
+        cold += timed(j);
+        flush_nodes();
+        flush_leaves();
+        cold_again += timed(j);
+        flush_nodes();
+        nodes += timed(j);
+        flush_leaves();
+        leaves += timed(j);
+        hot += timed(j);
+        const auto t0 = Clock::now();
+        clock += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    std::printf("%s %s: ns per single ray (clock's own %.0f ns taken off) with the copy's lines "
+                "flushed: all %.0f, all but run just before %.0f, nodes only %.0f, ids and "
+                "triangles only %.0f, none %.0f\n",
+                name, pass, 1e9 * clock / N, 1e9 * (cold - clock) / N,
+                1e9 * (cold_again - clock) / N, 1e9 * (nodes - clock) / N,
+                1e9 * (leaves - clock) / N, 1e9 * (hot - clock) / N);
+#endif
+}
+
 bool same(const fpg_kd_result &a, const fpg_kd_result &b)
 {
     return a.hit == b.hit && a.prim == b.prim && a.error == b.error && a.steps == b.steps &&
@@ -54,7 +162,7 @@ int run(int argc, char **argv)
 {
     int reps = 5;
     double fast_only = 0;
-    bool stats = false, two = false;
+    bool stats = false, two = false, loc = false;
     std::string only, only_pass;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -68,11 +176,14 @@ int run(int argc, char **argv)
             two = true;
         else if (a == "--stats")
             stats = true;
+        else if (a == "--locality")
+            loc = true;
         else if (a == "--fast-only" && i + 1 < argc)
             fast_only = std::atof(argv[++i]);
         else
             throw std::runtime_error("usage: fpgray-kd-bench [--reps N] [--only bunny|sponza] "
-                                     "[--pass primary|bounce] [--fast-only SECONDS]");
+                                     "[--pass primary|bounce] [--fast-only SECONDS] [--stats] "
+                                     "[--two-threads] [--locality]");
     }
     std::printf("fast kdintersect alone (%s kernel), one thread, thread CPU time, best of %d; "
                 "Mrays/s\n",
@@ -133,6 +244,10 @@ int run(int argc, char **argv)
                             "tested before\n",
                             name, pass ? "bounce" : "primary", inner / n, leaves / n, one / n,
                             tests / n, repeats / n);
+                continue;
+            }
+            if (loc) {
+                locality(name, pass ? "bounce" : "primary", *hs, jobs, reps);
                 continue;
             }
             if (two) {
