@@ -5,8 +5,11 @@
 # Its rows: build/bench/rows/kdintersect.csv.
 #
 # bench-kd-fast: the fast path alone beside Embree rtcIntersect1 and the
-#   reference path (fpgray-kd-bench, best of 5, under nice -n -20; about a
-#   minute): the quick loop for working on kd_fast.c.
+#   reference path (fpgray-kd-bench, best of 5, under nice -n -20; about
+#   30 s, most of it the two SAH builds and the reference path): the quick
+#   loop for working on kd_fast.c, and part of make bench (rows
+#   build/bench/rows/kdintersect-fast.csv, target 1's headline ratios).
+#   FPGRAY_KD_BENCH_ARGS adds options (--locality, --only, --pass, --reps).
 # bench-kd-pbrt: pbrt-v3's own KdTreeAccel beside the fast path on the same
 #   tree and rays (tests/bench/pbrt-kd-bench.sh, needs make pbrt; rows
 #   build/bench/rows/kdintersect-pbrt*.csv); part of make bench.
@@ -19,8 +22,10 @@ bench-kd: build
 
 bench-kd-fast: build
 	@echo "load: $$(cut -d' ' -f1-3 /proc/loadavg)"
-	nice -n -20 $(RELEASE)/tests/bench/fpgray-kd-bench
+	nice -n -20 $(RELEASE)/tests/bench/fpgray-kd-bench --rows $(BUILD)/bench $(FPGRAY_KD_BENCH_ARGS)
 	@echo "load: $$(cut -d' ' -f1-3 /proc/loadavg)"
+
+bench: bench-kd-fast
 
 bench-kd-pbrt: build pbrt
 	tests/bench/pbrt-kd-bench.sh $(BUILD)

@@ -13,6 +13,7 @@
 //                        its half of the rays, against one: the card's pool left out)
 //                        [--locality]   (where a ray's time goes: the same rays in
 //                        other orders, run twice, and with the copy's lines flushed)
+//                        [--rows BENCH_DIR]   (make bench's rows, group kdintersect-fast)
 #include <time.h>
 
 #include <algorithm>
@@ -27,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_rows.hpp"
 #include "card_image.hpp"
 #include "embree_oracle.hpp"
 #include "fpgray/fpgray.hpp"
@@ -163,7 +165,7 @@ int run(int argc, char **argv)
     int reps = 5;
     double fast_only = 0;
     bool stats = false, two = false, loc = false;
-    std::string only, only_pass;
+    std::string only, only_pass, rows_dir;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--reps" && i + 1 < argc)
@@ -178,13 +180,18 @@ int run(int argc, char **argv)
             stats = true;
         else if (a == "--locality")
             loc = true;
+        else if (a == "--rows" && i + 1 < argc)
+            rows_dir = argv[++i];
         else if (a == "--fast-only" && i + 1 < argc)
             fast_only = std::atof(argv[++i]);
         else
             throw std::runtime_error("usage: fpgray-kd-bench [--reps N] [--only bunny|sponza] "
                                      "[--pass primary|bounce] [--fast-only SECONDS] [--stats] "
-                                     "[--two-threads] [--locality]");
+                                     "[--two-threads] [--locality] [--rows BENCH_DIR]");
     }
+    std::unique_ptr<fpgbench::BenchRows> rows;
+    if (!rows_dir.empty())
+        rows = std::make_unique<fpgbench::BenchRows>(rows_dir, "kdintersect-fast");
     std::printf("fast kdintersect alone (%s kernel), one thread, thread CPU time, best of %d; "
                 "Mrays/s\n",
                 fpg_kd_fast_isa(), reps);
@@ -303,6 +310,17 @@ int run(int argc, char **argv)
                         r / 1e6, e / 1e6, diff);
             if (diff)
                 throw std::runtime_error("the fast path answered differently from the reference");
+            if (rows) {
+                // issue 12 target 1's headline: the kernel alone, one thread
+                const std::string what = std::string(name) + (pass ? " bounce" : " primary");
+                const std::string metric = std::string("fast path alone Mrays/s (1 thread, ") +
+                                           fpg_kd_fast_isa() + ", best of " +
+                                           std::to_string(reps) + ")";
+                rows->add({"kdintersect", what, metric, f / 1e6, "Mrays/s",
+                           "embree rtcIntersect1", e / 1e6});
+                rows->add({"kdintersect", what, metric, f / 1e6, "Mrays/s",
+                           "model scalar reference", r / 1e6});
+            }
         }
     }
     return 0;
