@@ -6,7 +6,7 @@
 #
 # bench-kd-fast: the fast path alone beside Embree rtcIntersect1 and the
 #   reference path (fpgray-kd-bench, best of 5, under nice -n -20; about
-#   30 s, most of it the two SAH builds and the reference path): the quick
+#   4 s warm, measured at load 14): the quick
 #   loop for working on kd_fast.c, and part of make bench (rows
 #   build/bench/rows/kdintersect-fast.csv, target 1's headline ratios).
 #   FPGRAY_KD_BENCH_ARGS adds options (--locality, --only, --pass, --reps).
