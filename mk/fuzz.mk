@@ -3,7 +3,8 @@
 # QEMU's generic-fuzz over -device fpgray.
 #   make fuzz FUZZ_S=N      every target N seconds (default 60), at nice 10
 #   make qemu-fuzz          build (or find cached) the fuzzing QEMU
-#   make test-fuzz          the make test stage: FUZZ_TEST_S seconds each
+#   make test-fuzz          make test's stages: FUZZ_TEST_S seconds each
+#   make test-generic-fuzz
 FUZZ_S      ?= 60
 FUZZ_TEST_S ?= 20
 
@@ -15,14 +16,16 @@ fuzz: deps
 qemu-fuzz: deps
 	tests/fuzz/build-qemu-fuzz.sh $(BUILD)
 
-# generic-fuzz needs the fuzzing QEMU (~30 min to build cold on 2 cores):
-# make test runs it when the cache has it, and says so when it does not
+# test-fuzz: the four libFuzzer targets, a host stage. test-generic-fuzz:
+# QEMU's generic-fuzz, a stage of make test's pool: the fuzzing QEMU is
+# built in make test's background from the start (mk/kernel.mk's
+# TEST_EARLY, after the debug kernel, about 500 s of CPU cold), and this
+# stage waits for that build (build-qemu-fuzz.sh's lock) or finds it cached
+.PHONY: test-generic-fuzz
 test-fuzz: deps
-	@if tests/fuzz/build-qemu-fuzz.sh --cached $(BUILD) > /dev/null 2>&1; then \
-	  tests/fuzz/run-fuzz.sh $(BUILD) $(FUZZ_TEST_S); \
-	else \
-	  echo "fuzz generic-fuzz: skipped, the fuzzing QEMU is not built (make qemu-fuzz)"; \
-	  tests/fuzz/run-fuzz.sh $(BUILD) $(FUZZ_TEST_S) card kdintersect scene_compiler mesh_loader; \
-	fi
+	tests/fuzz/run-fuzz.sh $(BUILD) $(FUZZ_TEST_S) card kdintersect scene_compiler mesh_loader
 
-TEST_STAGES += test-fuzz
+test-generic-fuzz: deps qemu-fuzz
+	tests/fuzz/run-fuzz.sh $(BUILD) $(FUZZ_TEST_S) generic-fuzz
+
+TEST_STAGES += test-fuzz test-generic-fuzz

@@ -36,14 +36,16 @@ fuzz-guest: driver-debug vm-prepare
 
 # How make test shares the 2 cores (scripts/run-tests.sh; scheduling only,
 # each stage's content is its own file's):
-#   TEST_EARLY        the debug kernel, built at nice 10 from the start
+#   TEST_EARLY        the debug kernel, then the fuzzing QEMU, built at
+#                     nice 10 from the start
 #   TEST_AFTER_BUILD  pbrt, built at nice 10 once libfpgray is built
 #   TEST_POOL         the guest stages (and test-pbrt, which only waits for
 #                     pbrt), run after the host stages TEST_JOBS at a time,
 #                     longest first; test-driver's VMs count one each
 #   TEST_PREBUILT     what the pool takes as made: built before it
-TEST_EARLY       := kernel-debug
+TEST_EARLY       := kernel-debug qemu-fuzz
 TEST_AFTER_BUILD := pbrt
-TEST_POOL        := test-driver test-multi test-pbrt test-pbrt-guest test-timing test-vm
+TEST_POOL        := test-driver test-multi test-pbrt test-pbrt-guest test-timing test-vm \
+                    test-generic-fuzz
 TEST_PREBUILT    := deps build qemu vm-prepare deps-pbrt pbrt
 TEST_JOBS        ?= 2

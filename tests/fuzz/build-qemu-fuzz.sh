@@ -18,6 +18,8 @@
 # about a third of the compile steps of a default device set.
 #
 # The build runs at the caller's nice value (it is long: start it with nice).
+# A lock in the cache folder lets one build run at a time; a second caller
+# waits for it and then finds the binary cached.
 #
 # usage: tests/fuzz/build-qemu-fuzz.sh [--cached] [BUILD_DIR]  (default: build)
 # prints the path of qemu-fuzz-x86_64 on its last line; with --cached only
@@ -54,6 +56,20 @@ if [ -n "$ver" ] && [ -x "$cache/qemu-fuzz-x86_64" ]; then
   exit 0
 fi
 [ -z "$only_cached" ] || exit 1
+
+mkdir -p "$cache_root"
+# one build at a time: make test starts this build in the background and
+# its generic-fuzz stage, which needs the binary, waits here for it
+exec 9> "$cache_root/.qemu-fuzz.lock"
+if ! flock -n 9; then
+  echo "build-qemu-fuzz: waiting for the fuzzing QEMU build already running" >&2
+  flock 9
+fi
+if [ -n "$ver" ] && [ -x "$cache/qemu-fuzz-x86_64" ]; then
+  echo "build-qemu-fuzz: cached $cache" >&2
+  echo "$cache/qemu-fuzz-x86_64"
+  exit 0
+fi
 
 "$root/scripts/setup-deps.sh" fuzz >&2
 # the same tree emulator/qemu/build.sh extracts (and links our sources into)
