@@ -91,6 +91,14 @@ static void unlink_entry(struct fpg_clock_cache *c, uint32_t e)
 		*p = c->next[e];
 }
 
+/* the pointer to the next entry, round the ring (a compare, not a
+ * division: the walk runs once per step) */
+static void advance(struct fpg_clock_cache *c)
+{
+	if (++c->hand == c->n)
+		c->hand = 0;
+}
+
 uint32_t fpg_clock_insert(struct fpg_clock_cache *c, uint64_t key)
 {
 	uint32_t e;
@@ -102,7 +110,7 @@ uint32_t fpg_clock_insert(struct fpg_clock_cache *c, uint64_t key)
 	 * the bits of 1 on the way (Figure 4.15 (1b), (2b)) */
 	while (c->ref[c->hand]) {
 		c->ref[c->hand] = 0;
-		c->hand = (c->hand + 1) % c->n;
+		advance(c);
 	}
 	e = c->hand;
 	if (c->tag[e])
@@ -113,6 +121,6 @@ uint32_t fpg_clock_insert(struct fpg_clock_cache *c, uint64_t key)
 	*h = (int32_t)e;
 	/* the new entry's bit is set, the pointer moves on ((1c), (2c)) */
 	c->ref[e] = 1;
-	c->hand = (c->hand + 1) % c->n;
+	advance(c);
 	return e;
 }

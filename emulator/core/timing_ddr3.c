@@ -67,15 +67,84 @@ int fpg_ddr3_check(const struct fpg_ddr3_params *p, const char **why)
 	return w ? -1 : 0;
 }
 
+/* log2 of d if it is a power of two, else 64 (divide) */
+static uint32_t shift_of(uint64_t d)
+{
+	uint32_t s = 0;
+
+	if (!d || (d & (d - 1)))
+		return 64;
+	while ((1ull << s) != d)
+		s++;
+	return s;
+}
+
+/* a / d and a % d, by a shift where d is a power of two (shift < 64):
+ * the same numbers, without a division per request */
+static uint64_t div_by(uint64_t a, uint64_t d, uint32_t shift)
+{
+	return shift < 64 ? a >> shift : a / d;
+}
+
+static uint64_t mod_by(uint64_t a, uint64_t d, uint32_t shift)
+{
+	return shift < 64 ? a & (d - 1) : a % d;
+}
+
+static uint64_t ceil_div_by(uint64_t a, uint64_t d, uint32_t shift)
+{
+	return div_by(a + d - 1, d, shift);
+}
+
+static uint64_t gcd64(uint64_t a, uint64_t b)
+{
+	while (b) {
+		uint64_t r = a % b;
+
+		a = b;
+		b = r;
+	}
+	return a;
+}
+
 void fpg_ddr3_init(struct fpg_ddr3 *m, const struct fpg_ddr3_params *p)
 {
 	uint32_t b;
+	uint64_t g;
 
 	memset(m, 0, sizeof(*m));
 	m->p = *p;
 	for (b = 0; b < FPG_DDR3_MAX_BANKS; ++b)
 		m->bank[b].row = -1;
 	m->next_ref = p->trefi;
+	m->row_shift = shift_of(p->row_lines);
+	m->bank_shift = shift_of(p->banks);
+	m->queue_shift = shift_of(p->queue);
+	/* ceil(t x design / tck) = ceil(t x (design/g) / (tck/g)): the
+	 * same value for every t, the divisor a power of two more often */
+	g = gcd64(p->design_ps, p->tck_ps);
+	if (!g)
+		g = 1;
+	m->design_num = m->design_den = p->design_ps / g;
+	m->mem_num = m->mem_den = p->tck_ps / g;
+	m->mem_den_shift = shift_of(m->mem_den);
+	m->design_den_shift = shift_of(m->design_den);
+}
+
+/* design cycles to the first memory clock at or after them, and back */
+static uint64_t to_mem(const struct fpg_ddr3 *m, uint64_t t)
+{
+	return ceil_div_by(t * m->design_num, m->mem_den, m->mem_den_shift);
+}
+
+static uint64_t to_design(const struct fpg_ddr3 *m, uint64_t clk)
+{
+	return ceil_div_by(clk * m->mem_num, m->design_den, m->design_den_shift);
+}
+
+static uint64_t queue_slot(const struct fpg_ddr3 *m)
+{
+	return mod_by(m->accepted, m->p.queue, m->queue_shift);
 }
 
 uint64_t fpg_ddr3_ready(const struct fpg_ddr3 *m, uint64_t t)
@@ -84,7 +153,7 @@ uint64_t fpg_ddr3_ready(const struct fpg_ddr3 *m, uint64_t t)
 	 * column command issues; column commands go in order */
 	if (m->accepted < m->p.queue)
 		return t;
-	return max64(t, m->slot[m->accepted % m->p.queue]);
+	return max64(t, m->slot[queue_slot(m)]);
 }
 
 /* Closed-page bank management: a row with no access queued behind its last
@@ -145,9 +214,9 @@ static void plan(struct fpg_ddr3 *m, uint64_t a, uint64_t line,
 		 int write, struct plan *pl)
 {
 	const struct fpg_ddr3_params *p = &m->p;
-	uint64_t page = line / p->row_lines;
-	uint32_t b = (uint32_t)(page % p->banks);
-	int64_t row = (int64_t)(page / p->banks);
+	uint64_t page = div_by(line, p->row_lines, m->row_shift);
+	uint32_t b = (uint32_t)mod_by(page, p->banks, m->bank_shift);
+	int64_t row = (int64_t)div_by(page, p->banks, m->bank_shift);
 	const struct fpg_ddr3_bank *bk = &m->bank[b];
 	uint64_t base = max64(a, m->floor), col;
 
@@ -183,7 +252,7 @@ uint64_t fpg_ddr3_access(struct fpg_ddr3 *m, uint64_t t, uint64_t line,
 			 int write, struct fpg_ddr3_info *info)
 {
 	const struct fpg_ddr3_params *p = &m->p;
-	uint64_t a = ceil_div(t * p->design_ps, p->tck_ps), page, done, ret;
+	uint64_t a = to_mem(m, t), page, done, ret;
 	struct fpg_ddr3_bank *bk;
 	struct plan pl;
 	uint32_t refs = 0;
@@ -201,10 +270,10 @@ uint64_t fpg_ddr3_access(struct fpg_ddr3 *m, uint64_t t, uint64_t line,
 		refresh(m, m->next_ref);
 		refs++;
 	}
-	page = line / p->row_lines;
-	bk = &m->bank[page % p->banks];
+	page = div_by(line, p->row_lines, m->row_shift);
+	bk = &m->bank[mod_by(page, p->banks, m->bank_shift)];
 	if (pl.kind != FPG_DDR3_ROW_HIT) {
-		bk->row = (int64_t)(page / p->banks);
+		bk->row = (int64_t)div_by(page, p->banks, m->bank_shift);
 		bk->act = pl.act;
 		bk->pre_ok = pl.act + p->tras;
 		m->act_ok = pl.act + p->trrd;
@@ -228,10 +297,10 @@ uint64_t fpg_ddr3_access(struct fpg_ddr3 *m, uint64_t t, uint64_t line,
 	m->last_col_cmd = pl.col;
 	/* the data at the port: the next design clock edge after the burst,
 	 * then the controller's fixed pipeline; answers in order */
-	ret = ceil_div(done * p->tck_ps, p->design_ps) + p->ctrl_cycles;
+	ret = to_design(m, done) + p->ctrl_cycles;
 	ret = max64(ret, m->last_ret);
 	m->last_ret = ret;
-	m->slot[m->accepted % p->queue] = ceil_div(pl.col * p->tck_ps, p->design_ps);
+	m->slot[queue_slot(m)] = to_design(m, pl.col);
 	m->accepted++;
 	if (pl.kind == FPG_DDR3_ROW_HIT)
 		m->hits++;

@@ -86,6 +86,15 @@ struct fpg_ddr3 {
 	uint64_t last_ret;    /* in-order return: the last answer, design cycles */
 	uint64_t slot[FPG_DDR3_MAX_QUEUE]; /* queue slots: free at this design cycle */
 	uint64_t accepted;    /* requests accepted */
+	/* derived by fpg_ddr3_init from p, so that a request needs no
+	 * division where a divisor is a power of two (the defaults): each
+	 * is the divisor's log2, or 64 where it is not a power of two */
+	uint32_t row_shift, bank_shift, queue_shift;
+	/* the clock ratio in lowest terms: design cycles x design_num /
+	 * mem_den are memory clocks, memory clocks x mem_num / design_den
+	 * design cycles (10,000:1,875 = 16:3) */
+	uint64_t design_num, mem_den, mem_num, design_den;
+	uint32_t mem_den_shift, design_den_shift;
 	/* statistics */
 	uint64_t hits, misses, conflicts, refreshes;
 };

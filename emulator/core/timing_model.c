@@ -41,21 +41,27 @@ struct queue {
 	uint32_t head, n, cap;
 };
 
-static int q_push(struct queue *q, uint32_t v)
+/* Double a full queue's capacity (rare: out of the per-cycle path). */
+static __attribute__((noinline)) int q_grow(struct queue *q)
 {
-	if (q->n == q->cap) {
-		uint32_t cap = q->cap ? 2 * q->cap : 16, i;
-		uint32_t *b = malloc(cap * sizeof(*b));
+	uint32_t cap = q->cap ? 2 * q->cap : 16, i;
+	uint32_t *b = malloc(cap * sizeof(*b));
 
-		if (!b)
-			return -1;
-		for (i = 0; i < q->n; ++i)
-			b[i] = q->b[(q->head + i) & (q->cap - 1)];
-		free(q->b);
-		q->b = b;
-		q->head = 0;
-		q->cap = cap;
-	}
+	if (!b)
+		return -1;
+	for (i = 0; i < q->n; ++i)
+		b[i] = q->b[(q->head + i) & (q->cap - 1)];
+	free(q->b);
+	q->b = b;
+	q->head = 0;
+	q->cap = cap;
+	return 0;
+}
+
+static inline int q_push(struct queue *q, uint32_t v)
+{
+	if (q->n == q->cap && q_grow(q))
+		return -1;
 	/* capacities are powers of two */
 	q->b[(q->head + q->n) & (q->cap - 1)] = v;
 	q->n++;
@@ -195,6 +201,9 @@ struct fpg_timing {
 	/* fetchers with a request in their input buffer or waitbuffer, one
 	 * bit each: the per-cycle step visits only those, in index order */
 	uint64_t *factive;
+	/* fetchers with RAM line requests queued for kdmemmerger, one bit
+	 * each: its round robin finds the next one by the bits */
+	uint64_t *fqueued;
 	uint32_t fwords;
 	uint64_t req_total;        /* RAM line requests queued at kdmemmerger */
 	uint64_t events;
@@ -206,10 +215,12 @@ struct fpg_timing {
 	uint32_t stacks_free;
 	struct queue *inner_chain; /* [N] */
 	struct queue reinsert;     /* at element BEGINRETURNINDX */
+	uint32_t inner_queued;     /* rays in inner_chain[] and reinsert */
 	struct queue *leaf_in;     /* [nleaf] */
 	struct queue *single;      /* [nleaf] build output: single-prim nodes */
 	struct queue *multi;       /* [nleaf] build output: prims from the pif */
 	int *multi_open;           /* [nleaf] a pif node is being forwarded */
+	uint32_t prims_queued;     /* primitives in single[] and multi[] */
 	uint32_t *leaf_rr;
 	int arb_lock;              /* kdleaf the arbiter is bound to, or -1 */
 	int arb_lock_multi;
@@ -291,6 +302,7 @@ void fpg_timing_free(struct fpg_timing *t)
 	free(t->wheel);
 	free(t->wbits);
 	free(t->factive);
+	free(t->fqueued);
 	if (t->inner_chain)
 		for (i = 0; i < t->d.num_innernodes; ++i)
 			free(t->inner_chain[i].b);
@@ -372,6 +384,7 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->f = zalloc(t->nfet, sizeof(*t->f));
 	t->fwords = (t->nfet + 63) / 64;
 	t->factive = zalloc(t->fwords, sizeof(*t->factive));
+	t->fqueued = zalloc(t->fwords, sizeof(*t->fqueued));
 	t->fst = zalloc(t->nfet, sizeof(*t->fst));
 	t->inner_chain = zalloc(d->num_innernodes, sizeof(struct queue));
 	t->leaf_in = zalloc(t->nleaf, sizeof(struct queue));
@@ -381,7 +394,7 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->leaf_rr = zalloc(t->nleaf, sizeof(uint32_t));
 	t->win_raw = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
 	t->win_out = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
-	if (!t->f || !t->factive || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
+	if (!t->f || !t->factive || !t->fqueued || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
 	    !t->multi || !t->multi_open || !t->leaf_rr || !t->win_raw ||
 	    !t->win_out) {
 		fpg_timing_free(t);
@@ -466,22 +479,28 @@ void fpg_timing_reset(struct fpg_timing *t)
 /* the wheel                                                           */
 /* ------------------------------------------------------------------ */
 
-static void at(struct fpg_timing *t, uint64_t when, enum dest dest,
-	       uint32_t arg, uint8_t a, uint32_t tok)
+/* Double a full wheel slot (rare: the slots keep their arrays). */
+static __attribute__((noinline)) int bucket_grow(struct bucket *b)
+{
+	uint32_t cap = b->cap ? 2 * b->cap : 8;
+	struct event *ne = realloc(b->e, cap * sizeof(*ne));
+
+	if (!ne)
+		return -1;
+	b->e = ne;
+	b->cap = cap;
+	return 0;
+}
+
+static inline void at(struct fpg_timing *t, uint64_t when, enum dest dest,
+		      uint32_t arg, uint8_t a, uint32_t tok)
 {
 	struct bucket *b = &t->wheel[when & t->wmask];
 	struct event *e;
 
-	if (b->n == b->cap) {
-		uint32_t cap = b->cap ? 2 * b->cap : 8;
-		struct event *ne = realloc(b->e, cap * sizeof(*ne));
-
-		if (!ne) {
-			t->oom = 1;
-			return;
-		}
-		b->e = ne;
-		b->cap = cap;
+	if (b->n == b->cap && bucket_grow(b)) {
+		t->oom = 1;
+		return;
 	}
 	t->wbits[(when & t->wmask) >> 6] |= 1ull << (when & 63);
 	e = &b->e[b->n++];
@@ -752,6 +771,7 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 				push(t, &f->req, (uint32_t)us);
 				t->req_total++;
 			}
+			t->fqueued[fi >> 6] |= 1ull << (fi & 63);
 			if (f->req.n > f->st.max_ram_queue)
 				f->st.max_ram_queue = f->req.n;
 		}
@@ -788,6 +808,15 @@ static void fetcher_emit(struct fpg_timing *t, struct fetcher *f,
 	(void)fi;
 }
 
+/* Close the waitbuffer's gap at entry i (a few entries: a loop, not a
+ * library call) */
+static void wb_remove(struct fetcher *f, uint32_t i)
+{
+	for (; i + 1 < f->wn; ++i)
+		f->w[i] = f->w[i + 1];
+	f->wn--;
+}
+
 static void fetcher_take_head(struct fpg_timing *t, struct fetcher *f,
 			      uint32_t fi, uint64_t now)
 {
@@ -802,8 +831,7 @@ static void fetcher_take_head(struct fpg_timing *t, struct fetcher *f,
 		f->st.ram_count++;
 	}
 	fetcher_emit(t, f, fi, w->tok, now);
-	memmove(w, w + 1, (f->wn - 1) * sizeof(*w));
-	f->wn--;
+	wb_remove(f, 0);
 	f->next_ready = NEVER;
 	for (i = 0; i < f->wn; ++i)
 		if (f->w[i].ready < f->next_ready)
@@ -885,8 +913,7 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 			f->st.ram_count++;
 		}
 		fetcher_emit(t, f, fi, w->tok, now);
-		memmove(w, w + 1, (f->wn - i - 1) * sizeof(*w));
-		f->wn--;
+		wb_remove(f, i);
 		sent++;
 	}
 	f->next_ready = NEVER;
@@ -952,21 +979,43 @@ static void ram_answer_push(struct fpg_timing *t, uint64_t when,
 /* kdmemmerger (4.7.7): one request a cycle, round robin over the fetchers,
  * alternating between the RAM ports; the RAM answers in order after its
  * latency. */
+/* The first fetcher at or after `from`, round the ring, with RAM line
+ * requests queued (there is one: req_total is not 0). */
+static uint32_t next_queued(const struct fpg_timing *t, uint32_t from)
+{
+	uint32_t w = from >> 6, n;
+	uint64_t bits = t->fqueued[w] & (~0ull << (from & 63));
+
+	for (n = 0; n <= t->fwords; ++n) {
+		if (bits)
+			return (w << 6) + (uint32_t)__builtin_ctzll(bits);
+		if (++w == t->fwords)
+			w = 0;
+		bits = t->fqueued[w];
+	}
+	return from; /* not reached */
+}
+
+static void merger_popped(struct fpg_timing *t, struct fetcher *f, uint32_t fi)
+{
+	t->req_total--;
+	if (!f->req.n)
+		t->fqueued[fi >> 6] &= ~(1ull << (fi & 63));
+}
+
+/* kdmemmerger (4.7.7): one request a cycle, round robin over the fetchers,
+ * alternating between the RAM ports; the RAM answers in order after its
+ * latency. The round robin's pointer moves past each fetcher it serves;
+ * one it finds waiting (DDR3 queue full, port busy) keeps its turn. */
 static int merger_step(struct fpg_timing *t, uint64_t now)
 {
-	uint32_t sent = 0, tried = 0;
+	uint32_t sent = 0;
 
-	if (!t->req_total)
-		return 0;
-	while (sent < t->d.merger_per_cycle && tried < t->nfet) {
-		struct fetcher *f = &t->f[t->merger_rr];
-		uint32_t fi = t->merger_rr;
+	while (sent < t->d.merger_per_cycle && t->req_total) {
+		const uint32_t fi = next_queued(t, t->merger_rr);
+		struct fetcher *f = &t->f[fi];
+		uint32_t r;
 
-		if (++t->merger_rr == t->nfet)
-			t->merger_rr = 0;
-		tried++;
-		if (!f->req.n)
-			continue;
 		if (t->d.ram_model == FPG_RAM_DDR3) {
 			/* both ports lead to the one controller, in the order
 			 * kdmemmerger sends: its queue full, the request
@@ -978,15 +1027,14 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 			uint64_t ready = fpg_ddr3_ready(&t->ram, abs);
 
 			if (ready > abs) {
-				if (t->merger_rr-- == 0)
-					t->merger_rr = t->nfet - 1;
+				t->merger_rr = fi;
 				/* nothing moves here before the queue has room:
 				 * an event then lets the run skip the cycles */
 				t->merger_wake = ready - t->time_base;
 				return sent ? 1 : 0;
 			}
 			us = q_pop(&f->req);
-			t->req_total--;
+			merger_popped(t, f, fi);
 			u = &f->u[us];
 			done = fpg_ddr3_access(&t->ram, abs, u->line + u->issued++,
 					       0, NULL);
@@ -995,20 +1043,19 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 			if (t->port_free[t->ram_rr] > now) {
 				/* the port is busy: the request waits in its
 				 * buffer */
-				if (t->merger_rr-- == 0)
-					t->merger_rr = t->nfet - 1;
+				t->merger_rr = fi;
 				break;
 			}
 			t->port_free[t->ram_rr] = now + t->d.ram_interval;
 			at(t, now + t->d.lat_ram, D_FETCH_RESP, fi, 0,
 			   q_pop(&f->req));
-			t->req_total--;
+			merger_popped(t, f, fi);
 		}
-		if (++t->ram_rr == t->d.ram_ports)
-			t->ram_rr = 0;
+		t->merger_rr = fi + 1 == t->nfet ? 0 : fi + 1;
+		r = t->ram_rr + 1;
+		t->ram_rr = r == t->d.ram_ports ? 0 : r;
 		t->ram_requests++;
 		sent++;
-		tried = 0;
 	}
 	return t->req_total != 0;
 }
@@ -1047,6 +1094,8 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 
 	uint32_t sent_tok[FPG_TM_MAX_INSTANCES], nsent = 0;
 
+	if (!t->prims_queued)
+		return 0;
 	for (slot = 0; slot < t->d.num_intersecttri; ++slot) {
 		int multi = 0;
 		uint32_t j = 0, tok;
@@ -1068,6 +1117,7 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 		}
 		q = multi ? &t->multi[j] : &t->single[j];
 		tok = q_pop(q);
+		t->prims_queued--;
 		if (multi)
 			t->multi_open[j] = !t->tk[tok].final;
 		t->arb_lock = t->tk[tok].final ? -1 : (int)j;
@@ -1103,6 +1153,7 @@ static int inner_step(struct fpg_timing *t, uint32_t k, uint64_t now)
 		q = &t->inner_chain[k];
 	if (q) {
 		tok = q_pop(q);
+		t->inner_queued--;
 	} else if (k == 0 && t->newray.n) {
 		if (!t->stacks_free) {
 			/* only a ray leaving frees one: an event */
@@ -1145,6 +1196,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		break;
 	case D_INNER_IN:
 		push(t, e->a ? &t->reinsert : &t->inner_chain[e->arg], e->tok);
+		t->inner_queued++;
 		break;
 	case D_INNER_OUT:
 		k->op += 1; /* the next node to fetch */
@@ -1173,6 +1225,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 	case D_PRIMS_IN:
 		if (!e->a) {
 			push(t, &t->single[e->arg], e->tok);
+			t->prims_queued++;
 			break;
 		}
 		/* a page of indices: one copy per primitive of this node (no
@@ -1190,6 +1243,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 					return;
 				t->tk[c].final = p == r->last_tri;
 				push(t, &t->multi[e->arg], c);
+				t->prims_queued++;
 			}
 		}
 		tok_free(t, e->tok);
@@ -1433,8 +1487,9 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		/* 6. build output and arbiter to the primitive fetchers */
 		busy |= arbiter_step(t, now);
 		/* 7. the innernode chain, one ray per element a cycle */
-		for (k = 0; k < t->d.num_innernodes; ++k)
-			busy |= inner_step(t, k, now);
+		if (t->inner_queued || t->newray.n)
+			for (k = 0; k < t->d.num_innernodes; ++k)
+				busy |= inner_step(t, k, now);
 
 		if (done_count == n)
 			break;
