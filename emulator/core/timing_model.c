@@ -198,9 +198,16 @@ struct fpg_timing {
 	/* which wheel slots hold events, one bit a slot: the skip to the
 	 * next event scans words, not buckets */
 	uint64_t *wbits;
-	/* fetchers with a request in their input buffer or waitbuffer, one
-	 * bit each: the per-cycle step visits only those, in index order */
-	uint64_t *factive;
+	/* the per-cycle step visits, in index order, only the fetchers with
+	 * data that may leave (an entry ready: fdue) and then those with a
+	 * request in their input buffer (finput), one bit each. An entry
+	 * becomes ready by an event (a hit's wake-up, a RAM answer), which
+	 * sets the bit; one whose entries are all still waiting is not
+	 * visited. Outputs before inputs: a fetcher's input depends only on
+	 * its own output of that cycle (room in its waitbuffer), and
+	 * SYNC_OUTPUT takes another fetcher's head only where that fetcher
+	 * would have taken it itself, earlier in the same order. */
+	uint64_t *fdue, *finput;
 	/* fetchers with RAM line requests queued for kdmemmerger, one bit
 	 * each: its round robin finds the next one by the bits */
 	uint64_t *fqueued;
@@ -301,7 +308,8 @@ void fpg_timing_free(struct fpg_timing *t)
 			free(t->wheel[i].e);
 	free(t->wheel);
 	free(t->wbits);
-	free(t->factive);
+	free(t->fdue);
+	free(t->finput);
 	free(t->fqueued);
 	if (t->inner_chain)
 		for (i = 0; i < t->d.num_innernodes; ++i)
@@ -383,7 +391,8 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->nfet = fpg_design_fetchers(d);
 	t->f = zalloc(t->nfet, sizeof(*t->f));
 	t->fwords = (t->nfet + 63) / 64;
-	t->factive = zalloc(t->fwords, sizeof(*t->factive));
+	t->fdue = zalloc(t->fwords, sizeof(*t->fdue));
+	t->finput = zalloc(t->fwords, sizeof(*t->finput));
 	t->fqueued = zalloc(t->fwords, sizeof(*t->fqueued));
 	t->fst = zalloc(t->nfet, sizeof(*t->fst));
 	t->inner_chain = zalloc(d->num_innernodes, sizeof(struct queue));
@@ -394,7 +403,7 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->leaf_rr = zalloc(t->nleaf, sizeof(uint32_t));
 	t->win_raw = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
 	t->win_out = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
-	if (!t->f || !t->factive || !t->fqueued || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
+	if (!t->f || !t->fdue || !t->finput || !t->fqueued || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
 	    !t->multi || !t->multi_open || !t->leaf_rr || !t->win_raw ||
 	    !t->win_out) {
 		fpg_timing_free(t);
@@ -553,6 +562,11 @@ static void push(struct fpg_timing *t, struct queue *q, uint32_t v)
 		t->oom = 1;
 }
 
+static inline void set_bit(uint64_t *bits, uint32_t i)
+{
+	bits[i >> 6] |= 1ull << (i & 63);
+}
+
 /* Into a fetcher's stalling buffer. Nothing upstream waits for room (the
  * hardware's buffers there have no ready signal): a request that finds it
  * full would be lost on the card; here it is counted and kept. */
@@ -561,7 +575,7 @@ static void fetcher_push(struct fpg_timing *t, struct fetcher *f, uint32_t tok)
 	if (f->in.n >= f->in_cap)
 		f->st.overflows++;
 	push(t, &f->in, tok);
-	t->factive[(uint32_t)(f - t->f) >> 6] |= 1ull << ((uint32_t)(f - t->f) & 63);
+	set_bit(t->finput, (uint32_t)(f - t->f));
 	if (f->in.n > f->st.max_queue)
 		f->st.max_queue = f->in.n;
 }
@@ -942,11 +956,10 @@ static void fetcher_response(struct fpg_timing *t, struct fetcher *f,
 			f->w[i].uslot = -1;
 			f->w[i].ready = now;
 			f->next_ready = now;
+			set_bit(t->fdue, fi);
 		}
 	u->used = 0;
 	f->un--;
-	(void)t;
-	(void)fi;
 }
 
 static void ram_answer_push(struct fpg_timing *t, uint64_t when,
@@ -1212,6 +1225,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		fetcher_response(t, &t->f[e->arg], e->arg, e->tok, now);
 		break;
 	case D_FETCH_WAKE:
+		set_bit(t->fdue, e->arg); /* a hit's data is ready */
 		break;
 	case D_LEAF_IN:
 		push(t, &t->leaf_in[e->arg], e->tok);
@@ -1461,7 +1475,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 
 		/* 3. fetchers: forward ready data, then take a request */
 		for (w = 0; w < t->fwords; ++w) {
-			uint64_t bits = t->factive[w];
+			uint64_t bits = t->fdue[w];
 
 			while (bits) {
 				struct fetcher *f;
@@ -1470,9 +1484,22 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 				bits &= bits - 1;
 				f = &t->f[k];
 				busy |= fetcher_output(t, f, k, now);
+				if (f->next_ready > now)
+					t->fdue[w] &= ~(1ull << (k & 63));
+			}
+		}
+		for (w = 0; w < t->fwords; ++w) {
+			uint64_t bits = t->finput[w];
+
+			while (bits) {
+				struct fetcher *f;
+
+				k = w * 64 + (uint32_t)__builtin_ctzll(bits);
+				bits &= bits - 1;
+				f = &t->f[k];
 				busy |= fetcher_accept(t, f, k, now);
-				if (!f->wn && !f->in.n)
-					t->factive[w] &= ~(1ull << (k & 63));
+				if (!f->in.n)
+					t->finput[w] &= ~(1ull << (k & 63));
 			}
 		}
 		/* 4. kdmemmerger */
