@@ -166,6 +166,10 @@ struct fetcher {
 	uint32_t wn, wcap;
 	struct uentry *u;
 	uint32_t un, ucap;
+	/* which uniquewaitbuffer entries are used, one bit each, where there
+	 * are at most 64 (every design of table 5.1 has 4): a search by the
+	 * bits instead of a test of every entry */
+	uint64_t uused;
 	uint8_t *window;     /* hit bits of the last FPG_TM_WINDOW requests */
 	uint32_t wpos;
 	struct fpg_tm_fetcher_stats st;
@@ -731,6 +735,41 @@ static void record(struct fetcher *f, int hit)
 	f->wpos = (f->wpos + 1) % FPG_TM_WINDOW;
 }
 
+/* The uniquewaitbuffer entry fetching key, or -1 (there is at most one:
+ * a second request for it waits on the first). */
+static int32_t unique_find(const struct fetcher *f, uint64_t key)
+{
+	uint32_t i;
+
+	if (f->ucap <= 64) {
+		uint64_t bits = f->uused;
+
+		while (bits) {
+			i = (uint32_t)__builtin_ctzll(bits);
+			bits &= bits - 1;
+			if (f->u[i].key == key)
+				return (int32_t)i;
+		}
+		return -1;
+	}
+	for (i = 0; i < f->ucap; ++i)
+		if (f->u[i].used && f->u[i].key == key)
+			return (int32_t)i;
+	return -1;
+}
+
+/* Its first free entry (one is free: un < ucap). */
+static uint32_t unique_free(const struct fetcher *f)
+{
+	uint32_t i;
+
+	if (f->ucap <= 64)
+		return (uint32_t)__builtin_ctzll(~f->uused);
+	for (i = 0; i < f->ucap && f->u[i].used; ++i)
+		;
+	return i;
+}
+
 /* Accept one request if the waitbuffer and, for a new miss, the
  * uniquewaitbuffer have room (the fetcher's rdy, 4.3.3). */
 static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
@@ -760,18 +799,17 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 			f->next_ready = w->ready;
 		at(t, w->ready, D_FETCH_WAKE, fi, 0, 0);
 	} else {
-		for (i = 0; i < f->ucap; ++i)
-			if (f->u[i].used && f->u[i].key == key)
-				us = (int32_t)i;
+		us = unique_find(f, key);
 		if (us < 0) {
 			if (f->un == f->ucap) {
 				f->st.input_stalls++;
 				f->blocked = 1;
 				return 0;
 			}
-			for (i = 0; i < f->ucap && f->u[i].used; ++i)
-				;
+			i = unique_free(f);
 			us = (int32_t)i;
+			if (f->ucap <= 64)
+				f->uused |= 1ull << i;
 			f->u[i].used = 1;
 			f->u[i].key = key;
 			f->u[i].line = line_of(t, f, tok);
@@ -959,6 +997,8 @@ static void fetcher_response(struct fpg_timing *t, struct fetcher *f,
 			set_bit(t->fdue, fi);
 		}
 	u->used = 0;
+	if (f->ucap <= 64)
+		f->uused &= ~(1ull << us);
 	f->un--;
 }
 
