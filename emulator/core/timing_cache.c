@@ -9,13 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static uint32_t bucket(const struct fpg_clock_cache *c, uint64_t key)
-{
-	uint64_t h = key * 0x9e3779b97f4a7c15ull;
-
-	return (uint32_t)(h >> 32) & c->mask;
-}
-
 int fpg_clock_init(struct fpg_clock_cache *c, uint32_t entries)
 {
 	uint32_t buckets = 1;
@@ -58,32 +51,9 @@ void fpg_clock_flush(struct fpg_clock_cache *c)
 	c->hand = 0;
 }
 
-static int32_t find(const struct fpg_clock_cache *c, uint64_t key)
-{
-	int32_t e;
-
-	for (e = c->head[bucket(c, key)]; e >= 0; e = c->next[e])
-		if (c->tag[e] == key + 1)
-			return e;
-	return -1;
-}
-
-int fpg_clock_lookup(struct fpg_clock_cache *c, uint64_t key)
-{
-	int32_t e;
-
-	if (!c->n)
-		return 0;
-	e = find(c, key);
-	if (e < 0)
-		return 0;
-	c->ref[e] = 1;
-	return 1;
-}
-
 static void unlink_entry(struct fpg_clock_cache *c, uint32_t e)
 {
-	int32_t *p = &c->head[bucket(c, c->tag[e] - 1)];
+	int32_t *p = &c->head[fpg_clock_bucket(c, c->tag[e] - 1)];
 
 	while (*p >= 0 && *p != (int32_t)e)
 		p = &c->next[*p];
@@ -116,7 +86,7 @@ uint32_t fpg_clock_insert(struct fpg_clock_cache *c, uint64_t key)
 	if (c->tag[e])
 		unlink_entry(c, e);
 	c->tag[e] = key + 1;
-	h = &c->head[bucket(c, key)];
+	h = &c->head[fpg_clock_bucket(c, key)];
 	c->next[e] = *h;
 	*h = (int32_t)e;
 	/* the new entry's bit is set, the pointer moves on ((1c), (2c)) */

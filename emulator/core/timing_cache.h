@@ -29,8 +29,31 @@ int fpg_clock_init(struct fpg_clock_cache *c, uint32_t entries);
 void fpg_clock_free(struct fpg_clock_cache *c);
 /* Delete every tag and reset the clock (CHGSCN). */
 void fpg_clock_flush(struct fpg_clock_cache *c);
-/* A read: 1 and the entry's bit set if present, else 0. */
-int fpg_clock_lookup(struct fpg_clock_cache *c, uint64_t key);
+/* The hash bucket of a key (the tag array's software stand-in for the
+ * hardware's parallel compare). */
+static inline uint32_t fpg_clock_bucket(const struct fpg_clock_cache *c,
+					uint64_t key)
+{
+	uint64_t h = key * 0x9e3779b97f4a7c15ull;
+
+	return (uint32_t)(h >> 32) & c->mask;
+}
+
+/* A read: 1 and the entry's bit set if present, else 0. Inline: the
+ * cycle model looks up every request. */
+static inline int fpg_clock_lookup(struct fpg_clock_cache *c, uint64_t key)
+{
+	int32_t e;
+
+	if (!c->n)
+		return 0;
+	for (e = c->head[fpg_clock_bucket(c, key)]; e >= 0; e = c->next[e])
+		if (c->tag[e] == key + 1) {
+			c->ref[e] = 1;
+			return 1;
+		}
+	return 0;
+}
 /* Insert fetched data (key not present): the clock walk of Figure 4.15.
  * Returns the entry used. */
 uint32_t fpg_clock_insert(struct fpg_clock_cache *c, uint64_t key);

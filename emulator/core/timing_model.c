@@ -228,6 +228,7 @@ struct fpg_timing {
 	struct queue reinsert;     /* at element BEGINRETURNINDX */
 	uint32_t inner_queued;     /* rays in inner_chain[] and reinsert */
 	struct queue *leaf_in;     /* [nleaf] */
+	uint32_t leaf_queued;      /* rays in leaf_in[] */
 	struct queue *single;      /* [nleaf] build output: single-prim nodes */
 	struct queue *multi;       /* [nleaf] build output: prims from the pif */
 	int *multi_open;           /* [nleaf] a pif node is being forwarded */
@@ -1269,6 +1270,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		break;
 	case D_LEAF_IN:
 		push(t, &t->leaf_in[e->arg], e->tok);
+		t->leaf_queued++;
 		break;
 	case D_LEAF_OUT:
 		leaf_out(t, e->tok, e->arg, now);
@@ -1474,16 +1476,20 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		}
 		if (t->merger_wake == now)
 			t->merger_wake = NEVER;
-		for (e = 0; e < b->n; ++e) {
-			struct event ev = b->e[e];
+		if (b->n) {
+			/* a delivery may add events for this cycle (and move
+			 * the slot's array): each is copied out first */
+			for (e = 0; e < b->n; ++e) {
+				struct event ev = b->e[e];
 
-			if (ev.dest == D_FINAL)
-				done_count++;
-			deliver(t, &ev, now);
+				if (ev.dest == D_FINAL)
+					done_count++;
+				deliver(t, &ev, now);
+			}
+			t->events -= b->n;
+			b->n = 0;
+			t->wbits[(now & t->wmask) >> 6] &= ~(1ull << (now & 63));
 		}
-		t->events -= b->n;
-		b->n = 0;
-		t->wbits[(now & t->wmask) >> 6] &= ~(1ull << (now & 63));
 
 		/* 2. FPGRayIF's input: a ray when its blocks are in and the
 		 * newray buffer (kdintersect's ready) has room */
@@ -1545,10 +1551,11 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		/* 4. kdmemmerger */
 		busy |= merger_step(t, now);
 		/* 5. kdleaf inputs, one a cycle each */
-		for (k = 0; k < t->nleaf; ++k)
+		for (k = 0; t->leaf_queued && k < t->nleaf; ++k)
 			if (t->leaf_in[k].n) {
 				at(t, now + t->d.lat_leaf, D_LEAF_OUT, k, 0,
 				   q_pop(&t->leaf_in[k]));
+				t->leaf_queued--;
 				busy = 1;
 			}
 		/* 6. build output and arbiter to the primitive fetchers */
@@ -1576,9 +1583,17 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 				t->stack_stalls += skipped;
 			if (t->feed_blocked)
 				t->newray_stalls += skipped;
-			for (k = 0; k < t->nfet; ++k)
-				if (t->f[k].blocked && t->f[k].in.n)
-					t->f[k].st.input_stalls += skipped;
+			/* a request waits only in a fetcher with input */
+			for (w = 0; w < t->fwords; ++w) {
+				uint64_t bits = t->finput[w];
+
+				while (bits) {
+					k = w * 64 + (uint32_t)__builtin_ctzll(bits);
+					bits &= bits - 1;
+					if (t->f[k].blocked)
+						t->f[k].st.input_stalls += skipped;
+				}
+			}
 			now = next;
 		}
 	}
