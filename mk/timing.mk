@@ -22,6 +22,14 @@ bench-timing: build
 	  --designs 1I,2Is,4I,8I,8I2 --sweep 64,1024,4096 --batches 20 --stride 0 \
 	  --csv $(TIMING_OUT)/sponza.csv --plot $(TIMING_OUT)/sponza.png
 
+# Speed work on the model (never one cycle changed): the model of git
+# revision TIMING_BASE against the worktree's, side by side in one process,
+# the same cycles checked (tests/bench/timing-ab.sh). Not part of make bench.
+TIMING_BASE ?= HEAD
+.PHONY: bench-timing-ab
+bench-timing-ab: build
+	nice -n -20 tests/bench/timing-ab.sh $(RELEASE) $(TIMING_BASE)
+
 # docs/timing.md's validation: bathroom and coffee-splash, camera rays at
 # the thesis' resolutions and one bounce each (until pbrt-v3's own dumps
 # exist), the designs of the thesis' tables, its batch protocol (5.2)

@@ -5,45 +5,20 @@
 // on the bigger designs. The functional traversal that records the traces
 // runs once before and is not counted; fpgray-explore prints the figure
 // with traversal and the card protocol included.
-#include <time.h>
-
 #include <algorithm>
-#include <cstdlib>
-#include <fstream>
-
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "bench_rows.hpp"
-#include "card_image.hpp"
-#include "fpgray/fpgray.hpp"
-#include "kdintersect.h"
-#include "rays.hpp"
-#include "scenes.hpp"
+#include "timing_bench_rays.hpp"
 #include "timing_design.h"
 #include "timing_model.h"
 
-namespace {
-
-double cpu_seconds()
-{
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-std::string load_average()
-{
-    std::ifstream f("/proc/loadavg");
-    std::string a, b, c;
-    f >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
-
-}  // namespace
+using fpgbench::cpu_seconds;
+using fpgbench::load_average;
 
 // usage: fpgray-timing-bench [BENCH_DIR [runs]]: with BENCH_DIR, the rows
 // of make bench's summary (group "timing"); the fastest of `runs` (5)
@@ -53,56 +28,10 @@ int main(int argc, char **argv)
     std::unique_ptr<fpgbench::BenchRows> bench;
     if (argc > 1)
         bench = std::make_unique<fpgbench::BenchRows>(argv[1], "timing");
-    const std::string name = "sponza-dabrovic.obj";
-    const fpgray::Mesh mesh = fpgray::load_mesh(fpgtest::scene_path(name));
-    const fpgray::CompiledScene cs = fpgray::compile_scene(mesh);
-    fpg_chgscn scn{};
-    const uint32_t first = 1;
-    std::vector<fpg_block> lines = fpgtest::card_image(cs, first, &scn);
-    std::vector<fpg_block> ram(first + lines.size());
-    std::memset(ram.data(), 0, ram.size() * sizeof(fpg_block));
-    std::memcpy(&ram[first], lines.data(), lines.size() * sizeof(fpg_block));
-    const fpg_ram r{ram.data(), ram.size()};
-    fpg_scene sc{};
-    fpg_scene_from_chgscn(&sc, &scn);
-
-    auto trace = [&](const std::vector<fpgtest::TestRay> &rays, std::vector<fpg_kd_trace> &tr,
-                     std::vector<fpgtest::RefHit> *hits) {
-        tr.assign(rays.size(), fpg_kd_trace{});
-        if (hits)
-            hits->resize(rays.size());
-        for (size_t i = 0; i < rays.size(); ++i) {
-            inIntersectRay in{};
-            in.ox = rays[i].o[0];
-            in.oy = rays[i].o[1];
-            in.oz = rays[i].o[2];
-            in.dx = rays[i].d[0];
-            in.dy = rays[i].d[1];
-            in.dz = rays[i].d[2];
-            in.rtmax = rays[i].tmax;
-            fpg_kd_result res;
-            fpg_kd_intersect_traced(&r, &sc, &in, FPG_KD_NEAREST, &res, &tr[i]);
-            if (hits) {
-                (*hits)[i].hit = res.hit != 0;
-                (*hits)[i].t = res.t;
-                (*hits)[i].prim = res.prim;
-            }
-        }
-    };
-    const auto primary = fpgtest::camera_rays(fpgtest::scene_camera(name, mesh), 128, 128);
-    std::vector<fpg_kd_trace> ptr, tr;
-    std::vector<fpgtest::RefHit> hits;
-    trace(primary, ptr, &hits);
-    const auto bounce = fpgtest::bounce_rays(mesh, primary, hits, 1);
-    trace(bounce, tr, nullptr);
-    std::vector<fpg_tm_ray> rays(tr.size());
-    size_t ops = 0;
-    for (size_t i = 0; i < tr.size(); ++i) {
-        rays[i] = {tr[i].ops, uint32_t(tr[i].n), 0, sc.node_base, sc.prim_base, sc.primidx_base};
-        ops += tr[i].n;
-    }
+    const fpgbench::SponzaBounceTraces traces;
+    const std::vector<fpg_tm_ray> &rays = traces.rays();
     std::printf("cycle model speed: sponza, %zu bounce rays, %.1f operations a ray\n", rays.size(),
-                double(ops) / double(rays.size()));
+                traces.ops_per_ray());
     std::printf("fastest of %d runs, one thread, CPU time; load average %s\n", runs,
                 load_average().c_str());
     std::printf("%-8s %10s %14s %14s\n", "design", "rays/b", "card kr/s", "sim rays/s");
@@ -153,9 +82,5 @@ int main(int argc, char **argv)
         }
         fpg_timing_free(t);
     }
-    for (auto &x : ptr)
-        fpg_kd_trace_free(&x);
-    for (auto &x : tr)
-        fpg_kd_trace_free(&x);
     return 0;
 }
