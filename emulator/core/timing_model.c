@@ -1030,9 +1030,6 @@ static void ram_answer_push(struct fpg_timing *t, uint64_t when,
 	t->ans_n++;
 }
 
-/* kdmemmerger (4.7.7): one request a cycle, round robin over the fetchers,
- * alternating between the RAM ports; the RAM answers in order after its
- * latency. */
 /* The first fetcher at or after `from`, round the ring, with RAM line
  * requests queued (there is one: req_total is not 0). */
 static uint32_t next_queued(const struct fpg_timing *t, uint32_t from)
