@@ -41,21 +41,27 @@ struct queue {
 	uint32_t head, n, cap;
 };
 
-static int q_push(struct queue *q, uint32_t v)
+/* Double a full queue's capacity (rare: out of the per-cycle path). */
+static __attribute__((noinline)) int q_grow(struct queue *q)
 {
-	if (q->n == q->cap) {
-		uint32_t cap = q->cap ? 2 * q->cap : 16, i;
-		uint32_t *b = malloc(cap * sizeof(*b));
+	uint32_t cap = q->cap ? 2 * q->cap : 16, i;
+	uint32_t *b = malloc(cap * sizeof(*b));
 
-		if (!b)
-			return -1;
-		for (i = 0; i < q->n; ++i)
-			b[i] = q->b[(q->head + i) & (q->cap - 1)];
-		free(q->b);
-		q->b = b;
-		q->head = 0;
-		q->cap = cap;
-	}
+	if (!b)
+		return -1;
+	for (i = 0; i < q->n; ++i)
+		b[i] = q->b[(q->head + i) & (q->cap - 1)];
+	free(q->b);
+	q->b = b;
+	q->head = 0;
+	q->cap = cap;
+	return 0;
+}
+
+static inline int q_push(struct queue *q, uint32_t v)
+{
+	if (q->n == q->cap && q_grow(q))
+		return -1;
 	/* capacities are powers of two */
 	q->b[(q->head + q->n) & (q->cap - 1)] = v;
 	q->n++;
@@ -160,6 +166,10 @@ struct fetcher {
 	uint32_t wn, wcap;
 	struct uentry *u;
 	uint32_t un, ucap;
+	/* which uniquewaitbuffer entries are used, one bit each, where there
+	 * are at most 64 (every design of table 5.1 has 4): a search by the
+	 * bits instead of a test of every entry */
+	uint64_t uused;
 	uint8_t *window;     /* hit bits of the last FPG_TM_WINDOW requests */
 	uint32_t wpos;
 	struct fpg_tm_fetcher_stats st;
@@ -192,9 +202,19 @@ struct fpg_timing {
 	/* which wheel slots hold events, one bit a slot: the skip to the
 	 * next event scans words, not buckets */
 	uint64_t *wbits;
-	/* fetchers with a request in their input buffer or waitbuffer, one
-	 * bit each: the per-cycle step visits only those, in index order */
-	uint64_t *factive;
+	/* the per-cycle step visits, in index order, only the fetchers with
+	 * data that may leave (an entry ready: fdue) and then those with a
+	 * request in their input buffer (finput), one bit each. An entry
+	 * becomes ready by an event (a hit's wake-up, a RAM answer), which
+	 * sets the bit; one whose entries are all still waiting is not
+	 * visited. Outputs before inputs: a fetcher's input depends only on
+	 * its own output of that cycle (room in its waitbuffer), and
+	 * SYNC_OUTPUT takes another fetcher's head only where that fetcher
+	 * would have taken it itself, earlier in the same order. */
+	uint64_t *fdue, *finput;
+	/* fetchers with RAM line requests queued for kdmemmerger, one bit
+	 * each: its round robin finds the next one by the bits */
+	uint64_t *fqueued;
 	uint32_t fwords;
 	uint64_t req_total;        /* RAM line requests queued at kdmemmerger */
 	uint64_t events;
@@ -206,10 +226,13 @@ struct fpg_timing {
 	uint32_t stacks_free;
 	struct queue *inner_chain; /* [N] */
 	struct queue reinsert;     /* at element BEGINRETURNINDX */
+	uint32_t inner_queued;     /* rays in inner_chain[] and reinsert */
 	struct queue *leaf_in;     /* [nleaf] */
+	uint32_t leaf_queued;      /* rays in leaf_in[] */
 	struct queue *single;      /* [nleaf] build output: single-prim nodes */
 	struct queue *multi;       /* [nleaf] build output: prims from the pif */
 	int *multi_open;           /* [nleaf] a pif node is being forwarded */
+	uint32_t prims_queued;     /* primitives in single[] and multi[] */
 	uint32_t *leaf_rr;
 	int arb_lock;              /* kdleaf the arbiter is bound to, or -1 */
 	int arb_lock_multi;
@@ -290,7 +313,9 @@ void fpg_timing_free(struct fpg_timing *t)
 			free(t->wheel[i].e);
 	free(t->wheel);
 	free(t->wbits);
-	free(t->factive);
+	free(t->fdue);
+	free(t->finput);
+	free(t->fqueued);
 	if (t->inner_chain)
 		for (i = 0; i < t->d.num_innernodes; ++i)
 			free(t->inner_chain[i].b);
@@ -371,7 +396,9 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->nfet = fpg_design_fetchers(d);
 	t->f = zalloc(t->nfet, sizeof(*t->f));
 	t->fwords = (t->nfet + 63) / 64;
-	t->factive = zalloc(t->fwords, sizeof(*t->factive));
+	t->fdue = zalloc(t->fwords, sizeof(*t->fdue));
+	t->finput = zalloc(t->fwords, sizeof(*t->finput));
+	t->fqueued = zalloc(t->fwords, sizeof(*t->fqueued));
 	t->fst = zalloc(t->nfet, sizeof(*t->fst));
 	t->inner_chain = zalloc(d->num_innernodes, sizeof(struct queue));
 	t->leaf_in = zalloc(t->nleaf, sizeof(struct queue));
@@ -381,7 +408,7 @@ struct fpg_timing *fpg_timing_new(const struct fpg_design *d)
 	t->leaf_rr = zalloc(t->nleaf, sizeof(uint32_t));
 	t->win_raw = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
 	t->win_out = zalloc(FPG_TM_WINDOW, sizeof(uint64_t));
-	if (!t->f || !t->factive || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
+	if (!t->f || !t->fdue || !t->finput || !t->fqueued || !t->fst || !t->inner_chain || !t->leaf_in || !t->single ||
 	    !t->multi || !t->multi_open || !t->leaf_rr || !t->win_raw ||
 	    !t->win_out) {
 		fpg_timing_free(t);
@@ -466,22 +493,28 @@ void fpg_timing_reset(struct fpg_timing *t)
 /* the wheel                                                           */
 /* ------------------------------------------------------------------ */
 
-static void at(struct fpg_timing *t, uint64_t when, enum dest dest,
-	       uint32_t arg, uint8_t a, uint32_t tok)
+/* Double a full wheel slot (rare: the slots keep their arrays). */
+static __attribute__((noinline)) int bucket_grow(struct bucket *b)
+{
+	uint32_t cap = b->cap ? 2 * b->cap : 8;
+	struct event *ne = realloc(b->e, cap * sizeof(*ne));
+
+	if (!ne)
+		return -1;
+	b->e = ne;
+	b->cap = cap;
+	return 0;
+}
+
+static inline void at(struct fpg_timing *t, uint64_t when, enum dest dest,
+		      uint32_t arg, uint8_t a, uint32_t tok)
 {
 	struct bucket *b = &t->wheel[when & t->wmask];
 	struct event *e;
 
-	if (b->n == b->cap) {
-		uint32_t cap = b->cap ? 2 * b->cap : 8;
-		struct event *ne = realloc(b->e, cap * sizeof(*ne));
-
-		if (!ne) {
-			t->oom = 1;
-			return;
-		}
-		b->e = ne;
-		b->cap = cap;
+	if (b->n == b->cap && bucket_grow(b)) {
+		t->oom = 1;
+		return;
 	}
 	t->wbits[(when & t->wmask) >> 6] |= 1ull << (when & 63);
 	e = &b->e[b->n++];
@@ -534,6 +567,11 @@ static void push(struct fpg_timing *t, struct queue *q, uint32_t v)
 		t->oom = 1;
 }
 
+static inline void set_bit(uint64_t *bits, uint32_t i)
+{
+	bits[i >> 6] |= 1ull << (i & 63);
+}
+
 /* Into a fetcher's stalling buffer. Nothing upstream waits for room (the
  * hardware's buffers there have no ready signal): a request that finds it
  * full would be lost on the card; here it is counted and kept. */
@@ -542,7 +580,7 @@ static void fetcher_push(struct fpg_timing *t, struct fetcher *f, uint32_t tok)
 	if (f->in.n >= f->in_cap)
 		f->st.overflows++;
 	push(t, &f->in, tok);
-	t->factive[(uint32_t)(f - t->f) >> 6] |= 1ull << ((uint32_t)(f - t->f) & 63);
+	set_bit(t->finput, (uint32_t)(f - t->f));
 	if (f->in.n > f->st.max_queue)
 		f->st.max_queue = f->in.n;
 }
@@ -698,6 +736,41 @@ static void record(struct fetcher *f, int hit)
 	f->wpos = (f->wpos + 1) % FPG_TM_WINDOW;
 }
 
+/* The uniquewaitbuffer entry fetching key, or -1 (there is at most one:
+ * a second request for it waits on the first). */
+static int32_t unique_find(const struct fetcher *f, uint64_t key)
+{
+	uint32_t i;
+
+	if (f->ucap <= 64) {
+		uint64_t bits = f->uused;
+
+		while (bits) {
+			i = (uint32_t)__builtin_ctzll(bits);
+			bits &= bits - 1;
+			if (f->u[i].key == key)
+				return (int32_t)i;
+		}
+		return -1;
+	}
+	for (i = 0; i < f->ucap; ++i)
+		if (f->u[i].used && f->u[i].key == key)
+			return (int32_t)i;
+	return -1;
+}
+
+/* Its first free entry (one is free: un < ucap). */
+static uint32_t unique_free(const struct fetcher *f)
+{
+	uint32_t i;
+
+	if (f->ucap <= 64)
+		return (uint32_t)__builtin_ctzll(~f->uused);
+	for (i = 0; i < f->ucap && f->u[i].used; ++i)
+		;
+	return i;
+}
+
 /* Accept one request if the waitbuffer and, for a new miss, the
  * uniquewaitbuffer have room (the fetcher's rdy, 4.3.3). */
 static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
@@ -727,18 +800,17 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 			f->next_ready = w->ready;
 		at(t, w->ready, D_FETCH_WAKE, fi, 0, 0);
 	} else {
-		for (i = 0; i < f->ucap; ++i)
-			if (f->u[i].used && f->u[i].key == key)
-				us = (int32_t)i;
+		us = unique_find(f, key);
 		if (us < 0) {
 			if (f->un == f->ucap) {
 				f->st.input_stalls++;
 				f->blocked = 1;
 				return 0;
 			}
-			for (i = 0; i < f->ucap && f->u[i].used; ++i)
-				;
+			i = unique_free(f);
 			us = (int32_t)i;
+			if (f->ucap <= 64)
+				f->uused |= 1ull << i;
 			f->u[i].used = 1;
 			f->u[i].key = key;
 			f->u[i].line = line_of(t, f, tok);
@@ -752,6 +824,7 @@ static int fetcher_accept(struct fpg_timing *t, struct fetcher *f,
 				push(t, &f->req, (uint32_t)us);
 				t->req_total++;
 			}
+			t->fqueued[fi >> 6] |= 1ull << (fi & 63);
 			if (f->req.n > f->st.max_ram_queue)
 				f->st.max_ram_queue = f->req.n;
 		}
@@ -788,6 +861,15 @@ static void fetcher_emit(struct fpg_timing *t, struct fetcher *f,
 	(void)fi;
 }
 
+/* Close the waitbuffer's gap at entry i (a few entries: a loop, not a
+ * library call) */
+static void wb_remove(struct fetcher *f, uint32_t i)
+{
+	for (; i + 1 < f->wn; ++i)
+		f->w[i] = f->w[i + 1];
+	f->wn--;
+}
+
 static void fetcher_take_head(struct fpg_timing *t, struct fetcher *f,
 			      uint32_t fi, uint64_t now)
 {
@@ -802,8 +884,7 @@ static void fetcher_take_head(struct fpg_timing *t, struct fetcher *f,
 		f->st.ram_count++;
 	}
 	fetcher_emit(t, f, fi, w->tok, now);
-	memmove(w, w + 1, (f->wn - 1) * sizeof(*w));
-	f->wn--;
+	wb_remove(f, 0);
 	f->next_ready = NEVER;
 	for (i = 0; i < f->wn; ++i)
 		if (f->w[i].ready < f->next_ready)
@@ -885,8 +966,7 @@ static int fetcher_output(struct fpg_timing *t, struct fetcher *f,
 			f->st.ram_count++;
 		}
 		fetcher_emit(t, f, fi, w->tok, now);
-		memmove(w, w + 1, (f->wn - i - 1) * sizeof(*w));
-		f->wn--;
+		wb_remove(f, i);
 		sent++;
 	}
 	f->next_ready = NEVER;
@@ -915,11 +995,12 @@ static void fetcher_response(struct fpg_timing *t, struct fetcher *f,
 			f->w[i].uslot = -1;
 			f->w[i].ready = now;
 			f->next_ready = now;
+			set_bit(t->fdue, fi);
 		}
 	u->used = 0;
+	if (f->ucap <= 64)
+		f->uused &= ~(1ull << us);
 	f->un--;
-	(void)t;
-	(void)fi;
 }
 
 static void ram_answer_push(struct fpg_timing *t, uint64_t when,
@@ -949,24 +1030,43 @@ static void ram_answer_push(struct fpg_timing *t, uint64_t when,
 	t->ans_n++;
 }
 
+/* The first fetcher at or after `from`, round the ring, with RAM line
+ * requests queued (there is one: req_total is not 0). */
+static uint32_t next_queued(const struct fpg_timing *t, uint32_t from)
+{
+	uint32_t w = from >> 6, n;
+	uint64_t bits = t->fqueued[w] & (~0ull << (from & 63));
+
+	for (n = 0; n <= t->fwords; ++n) {
+		if (bits)
+			return (w << 6) + (uint32_t)__builtin_ctzll(bits);
+		if (++w == t->fwords)
+			w = 0;
+		bits = t->fqueued[w];
+	}
+	return from; /* not reached */
+}
+
+static void merger_popped(struct fpg_timing *t, struct fetcher *f, uint32_t fi)
+{
+	t->req_total--;
+	if (!f->req.n)
+		t->fqueued[fi >> 6] &= ~(1ull << (fi & 63));
+}
+
 /* kdmemmerger (4.7.7): one request a cycle, round robin over the fetchers,
  * alternating between the RAM ports; the RAM answers in order after its
- * latency. */
+ * latency. The round robin's pointer moves past each fetcher it serves;
+ * one it finds waiting (DDR3 queue full, port busy) keeps its turn. */
 static int merger_step(struct fpg_timing *t, uint64_t now)
 {
-	uint32_t sent = 0, tried = 0;
+	uint32_t sent = 0;
 
-	if (!t->req_total)
-		return 0;
-	while (sent < t->d.merger_per_cycle && tried < t->nfet) {
-		struct fetcher *f = &t->f[t->merger_rr];
-		uint32_t fi = t->merger_rr;
+	while (sent < t->d.merger_per_cycle && t->req_total) {
+		const uint32_t fi = next_queued(t, t->merger_rr);
+		struct fetcher *f = &t->f[fi];
+		uint32_t r;
 
-		if (++t->merger_rr == t->nfet)
-			t->merger_rr = 0;
-		tried++;
-		if (!f->req.n)
-			continue;
 		if (t->d.ram_model == FPG_RAM_DDR3) {
 			/* both ports lead to the one controller, in the order
 			 * kdmemmerger sends: its queue full, the request
@@ -978,15 +1078,14 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 			uint64_t ready = fpg_ddr3_ready(&t->ram, abs);
 
 			if (ready > abs) {
-				if (t->merger_rr-- == 0)
-					t->merger_rr = t->nfet - 1;
+				t->merger_rr = fi;
 				/* nothing moves here before the queue has room:
 				 * an event then lets the run skip the cycles */
 				t->merger_wake = ready - t->time_base;
 				return sent ? 1 : 0;
 			}
 			us = q_pop(&f->req);
-			t->req_total--;
+			merger_popped(t, f, fi);
 			u = &f->u[us];
 			done = fpg_ddr3_access(&t->ram, abs, u->line + u->issued++,
 					       0, NULL);
@@ -995,20 +1094,19 @@ static int merger_step(struct fpg_timing *t, uint64_t now)
 			if (t->port_free[t->ram_rr] > now) {
 				/* the port is busy: the request waits in its
 				 * buffer */
-				if (t->merger_rr-- == 0)
-					t->merger_rr = t->nfet - 1;
+				t->merger_rr = fi;
 				break;
 			}
 			t->port_free[t->ram_rr] = now + t->d.ram_interval;
 			at(t, now + t->d.lat_ram, D_FETCH_RESP, fi, 0,
 			   q_pop(&f->req));
-			t->req_total--;
+			merger_popped(t, f, fi);
 		}
-		if (++t->ram_rr == t->d.ram_ports)
-			t->ram_rr = 0;
+		t->merger_rr = fi + 1 == t->nfet ? 0 : fi + 1;
+		r = t->ram_rr + 1;
+		t->ram_rr = r == t->d.ram_ports ? 0 : r;
 		t->ram_requests++;
 		sent++;
-		tried = 0;
 	}
 	return t->req_total != 0;
 }
@@ -1047,6 +1145,8 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 
 	uint32_t sent_tok[FPG_TM_MAX_INSTANCES], nsent = 0;
 
+	if (!t->prims_queued)
+		return 0;
 	for (slot = 0; slot < t->d.num_intersecttri; ++slot) {
 		int multi = 0;
 		uint32_t j = 0, tok;
@@ -1068,6 +1168,7 @@ static int arbiter_step(struct fpg_timing *t, uint64_t now)
 		}
 		q = multi ? &t->multi[j] : &t->single[j];
 		tok = q_pop(q);
+		t->prims_queued--;
 		if (multi)
 			t->multi_open[j] = !t->tk[tok].final;
 		t->arb_lock = t->tk[tok].final ? -1 : (int)j;
@@ -1103,6 +1204,7 @@ static int inner_step(struct fpg_timing *t, uint32_t k, uint64_t now)
 		q = &t->inner_chain[k];
 	if (q) {
 		tok = q_pop(q);
+		t->inner_queued--;
 	} else if (k == 0 && t->newray.n) {
 		if (!t->stacks_free) {
 			/* only a ray leaving frees one: an event */
@@ -1145,6 +1247,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		break;
 	case D_INNER_IN:
 		push(t, e->a ? &t->reinsert : &t->inner_chain[e->arg], e->tok);
+		t->inner_queued++;
 		break;
 	case D_INNER_OUT:
 		k->op += 1; /* the next node to fetch */
@@ -1160,9 +1263,11 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 		fetcher_response(t, &t->f[e->arg], e->arg, e->tok, now);
 		break;
 	case D_FETCH_WAKE:
+		set_bit(t->fdue, e->arg); /* a hit's data is ready */
 		break;
 	case D_LEAF_IN:
 		push(t, &t->leaf_in[e->arg], e->tok);
+		t->leaf_queued++;
 		break;
 	case D_LEAF_OUT:
 		leaf_out(t, e->tok, e->arg, now);
@@ -1173,6 +1278,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 	case D_PRIMS_IN:
 		if (!e->a) {
 			push(t, &t->single[e->arg], e->tok);
+			t->prims_queued++;
 			break;
 		}
 		/* a page of indices: one copy per primitive of this node (no
@@ -1190,6 +1296,7 @@ static void deliver(struct fpg_timing *t, const struct event *e, uint64_t now)
 					return;
 				t->tk[c].final = p == r->last_tri;
 				push(t, &t->multi[e->arg], c);
+				t->prims_queued++;
 			}
 		}
 		tok_free(t, e->tok);
@@ -1366,16 +1473,20 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 		}
 		if (t->merger_wake == now)
 			t->merger_wake = NEVER;
-		for (e = 0; e < b->n; ++e) {
-			struct event ev = b->e[e];
+		if (b->n) {
+			/* a delivery may add events for this cycle (and move
+			 * the slot's array): each is copied out first */
+			for (e = 0; e < b->n; ++e) {
+				struct event ev = b->e[e];
 
-			if (ev.dest == D_FINAL)
-				done_count++;
-			deliver(t, &ev, now);
+				if (ev.dest == D_FINAL)
+					done_count++;
+				deliver(t, &ev, now);
+			}
+			t->events -= b->n;
+			b->n = 0;
+			t->wbits[(now & t->wmask) >> 6] &= ~(1ull << (now & 63));
 		}
-		t->events -= b->n;
-		b->n = 0;
-		t->wbits[(now & t->wmask) >> 6] &= ~(1ull << (now & 63));
 
 		/* 2. FPGRayIF's input: a ray when its blocks are in and the
 		 * newray buffer (kdintersect's ready) has room */
@@ -1407,7 +1518,7 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 
 		/* 3. fetchers: forward ready data, then take a request */
 		for (w = 0; w < t->fwords; ++w) {
-			uint64_t bits = t->factive[w];
+			uint64_t bits = t->fdue[w];
 
 			while (bits) {
 				struct fetcher *f;
@@ -1416,25 +1527,40 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 				bits &= bits - 1;
 				f = &t->f[k];
 				busy |= fetcher_output(t, f, k, now);
+				if (f->next_ready > now)
+					t->fdue[w] &= ~(1ull << (k & 63));
+			}
+		}
+		for (w = 0; w < t->fwords; ++w) {
+			uint64_t bits = t->finput[w];
+
+			while (bits) {
+				struct fetcher *f;
+
+				k = w * 64 + (uint32_t)__builtin_ctzll(bits);
+				bits &= bits - 1;
+				f = &t->f[k];
 				busy |= fetcher_accept(t, f, k, now);
-				if (!f->wn && !f->in.n)
-					t->factive[w] &= ~(1ull << (k & 63));
+				if (!f->in.n)
+					t->finput[w] &= ~(1ull << (k & 63));
 			}
 		}
 		/* 4. kdmemmerger */
 		busy |= merger_step(t, now);
 		/* 5. kdleaf inputs, one a cycle each */
-		for (k = 0; k < t->nleaf; ++k)
+		for (k = 0; t->leaf_queued && k < t->nleaf; ++k)
 			if (t->leaf_in[k].n) {
 				at(t, now + t->d.lat_leaf, D_LEAF_OUT, k, 0,
 				   q_pop(&t->leaf_in[k]));
+				t->leaf_queued--;
 				busy = 1;
 			}
 		/* 6. build output and arbiter to the primitive fetchers */
 		busy |= arbiter_step(t, now);
 		/* 7. the innernode chain, one ray per element a cycle */
-		for (k = 0; k < t->d.num_innernodes; ++k)
-			busy |= inner_step(t, k, now);
+		if (t->inner_queued || t->newray.n)
+			for (k = 0; k < t->d.num_innernodes; ++k)
+				busy |= inner_step(t, k, now);
 
 		if (done_count == n)
 			break;
@@ -1454,9 +1580,17 @@ int fpg_timing_run(struct fpg_timing *t, const struct fpg_tm_ray *rays,
 				t->stack_stalls += skipped;
 			if (t->feed_blocked)
 				t->newray_stalls += skipped;
-			for (k = 0; k < t->nfet; ++k)
-				if (t->f[k].blocked && t->f[k].in.n)
-					t->f[k].st.input_stalls += skipped;
+			/* a request waits only in a fetcher with input */
+			for (w = 0; w < t->fwords; ++w) {
+				uint64_t bits = t->finput[w];
+
+				while (bits) {
+					k = w * 64 + (uint32_t)__builtin_ctzll(bits);
+					bits &= bits - 1;
+					if (t->f[k].blocked)
+						t->f[k].st.input_stalls += skipped;
+				}
+			}
 			now = next;
 		}
 	}
