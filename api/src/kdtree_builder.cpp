@@ -100,12 +100,11 @@ CompiledScene compile_scene(const Mesh &mesh, const BuildOptions &opt)
 
     detail::KdTree tree =
         detail::build_sah_kdtree(prim_bounds, world, opt, max_depth, build_threads());
-    // the card's node (hw.h) and the public one have one layout
-    // (public_layout.cpp): the tree goes over as bytes
-    cs.nodes_.resize(tree.nodes.size());
-    if (!tree.nodes.empty())
-        std::memcpy(cs.nodes_.data(), tree.nodes.data(), tree.nodes.size() * sizeof(KdNode));
-    tree.nodes = {};
+    // the builder writes the public node, which is the card's (hw.h) byte
+    // for byte (public_layout.cpp), so the arrays are handed over as they
+    // are: a copy into fresh memory cost a tenth of a sponza build (the
+    // copy and the page faults of its first writes)
+    cs.nodes_ = std::move(tree.nodes);
     cs.prim_indices_ = std::move(tree.prim_indices);
     for (int k = 0; k < 3; ++k) {
         cs.bmin_[k] = world.lo[k];

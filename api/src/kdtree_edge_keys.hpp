@@ -51,6 +51,7 @@ inline EdgeKey make_edge(float t, uint32_t prim, bool end)
 // t's bits 62..31: compares as float_order_bits(t) does
 inline uint32_t edge_order_bits(EdgeKey e) { return uint32_t(e >> 31); }
 inline bool edge_is_end(EdgeKey e) { return (e & kEdgeEnd) != 0; }
+inline int edge_end_bit(EdgeKey e) { return int(e >> 30) & 1; }  // 1 end, 0 start
 inline int edge_prim(EdgeKey e) { return int(uint32_t(e) & kEdgePrimMask); }
 
 inline float edge_t(EdgeKey e)

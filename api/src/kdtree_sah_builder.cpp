@@ -45,7 +45,11 @@ constexpr int kPartsMinPrims = 8192;
 struct BuildShared {
     explicit BuildShared(unsigned n_threads) : threads(n_threads) {}
     BuildOptions opt;
-    std::vector<EdgeKey> keys;  // primitive p: keys[6p + 2 axis + (0 start, 1 end)]
+    // primitive p's edges on axis a: keys[a][2p] its start, keys[a][2p + 1]
+    // its end. One array per axis: a node's fill reads one axis, and a
+    // primitive's two keys then share a cache line (16 bytes, aligned)
+    // instead of lying among the other axes' four.
+    std::vector<EdgeKey> keys[3];
     BuildThreads threads;
 };
 
@@ -75,16 +79,15 @@ inline SweepBest sweep_edges(const EdgeKey *e, int begin, int end, int n_below, 
 {
     SweepBest best;
     int i = begin;
+    // the counts without a branch on the edge's type, which is a coin toss
     for (; i < end && edge_order_bits(e[i]) <= a.lo_key; ++i) {
-        if (edge_is_end(e[i]))
-            --n_above;
-        else
-            ++n_below;
+        const int is_end = edge_end_bit(e[i]);
+        n_above -= is_end;
+        n_below += 1 - is_end;
     }
     for (; i < end && edge_order_bits(e[i]) < a.hi_key; ++i) {
-        const bool is_end = edge_is_end(e[i]);
-        if (is_end)
-            --n_above;
+        const int is_end = edge_end_bit(e[i]);
+        n_above -= is_end;
         const float edge_t = detail::edge_t(e[i]);
         const float below_sa = 2 * (a.cap + (edge_t - a.lo) * a.rim);
         const float above_sa = 2 * (a.cap + (a.hi - edge_t) * a.rim);
@@ -98,8 +101,7 @@ inline SweepBest sweep_edges(const EdgeKey *e, int begin, int end, int n_below, 
             best.cost = cost;
             best.offset = i;
         }
-        if (!is_end)
-            ++n_below;
+        n_below += 1 - is_end;
     }
     return best;
 }
@@ -109,7 +111,7 @@ inline int count_ends(const EdgeKey *e, size_t begin, size_t end)
 {
     int n = 0;
     for (size_t i = begin; i < end; ++i)
-        n += edge_is_end(e[i]) ? 1 : 0;
+        n += edge_end_bit(e[i]);
     return n;
 }
 
@@ -166,15 +168,15 @@ public:
                    level);
     }
 
-    std::vector<fpg_node> nodes;
+    std::vector<KdNode> nodes;
     std::vector<uint32_t> prim_indices;
     int deepest = 0;
 
 private:
     void init_leaf(int node, const int *prim_nums, int np)
     {
-        fpg_node &nd = nodes[size_t(node)];
-        nd.flags = FPG_NODE_LEAF;
+        KdNode &nd = nodes[size_t(node)];
+        nd.flags = kLeafNode;
         nd.nprims = uint32_t(np);
         if (np == 0) {
             nd.one_primitive = 0;
@@ -193,8 +195,8 @@ private:
         const uint32_t node_base = uint32_t(nodes.size());
         const uint32_t index_base = uint32_t(prim_indices.size());
         nodes.reserve(nodes.size() + sub.nodes.size());
-        for (fpg_node nd : sub.nodes) {
-            if (nd.flags != FPG_NODE_LEAF)
+        for (KdNode nd : sub.nodes) {
+            if (nd.flags != kLeafNode)
                 nd.above_child += node_base;
             else if (nd.nprims > 1)
                 nd.primidx_offset += index_base;
@@ -214,14 +216,14 @@ private:
                                 uint32_t hi_key)
     {
         EdgeKey *e = edges_[axis].get();
-        const EdgeKey *keys = sh_.keys.data() + 2 * axis;
+        const EdgeKey *keys = sh_.keys[axis].data();
         // lo_key < t < hi_key as one unsigned comparison: t - lo_key - 1
         // wraps around for t <= lo_key
         const uint32_t width = hi_key > lo_key ? hi_key - lo_key - 1 : 0;
         auto fill = [=](size_t begin, size_t end) {
             bool inside = false;
             for (size_t i = begin; i < end; ++i) {
-                const EdgeKey *k = keys + 6 * size_t(prim_nums[i]);
+                const EdgeKey *k = keys + 2 * size_t(prim_nums[i]);
                 const EdgeKey start = k[0], stop = k[1];
                 e[2 * i] = start;
                 e[2 * i + 1] = stop;
@@ -295,14 +297,26 @@ private:
                      int *above, int &n_above)
     {
         const int n_edges = 2 * n_prims;
+        // every edge's primitive is written, and the pointer moves on only
+        // for the wanted type: no branch on the type, which is a coin toss.
+        // The loops end at the last wanted edge, so nothing is written past
+        // a list's last place (which a part's neighbour may be writing).
+        auto last_wanted = [e](int begin, int end, int want_end) {
+            while (end > begin && edge_end_bit(e[end - 1]) != want_end)
+                --end;
+            return end;
+        };
         auto write = [=](int begin, int end, int *b, int *a) {
             const int mid = std::min(std::max(split, begin), end);
-            for (int i = begin; i < mid; ++i)
-                if (!edge_is_end(e[i]))
-                    *b++ = edge_prim(e[i]);
-            for (int i = std::max(mid, split + 1); i < end; ++i)
-                if (edge_is_end(e[i]))
-                    *a++ = edge_prim(e[i]);
+            for (int i = begin, stop = last_wanted(begin, mid, 0); i < stop; ++i) {
+                *b = edge_prim(e[i]);
+                b += 1 - edge_end_bit(e[i]);
+            }
+            const int after = std::max(mid, split + 1);
+            for (int i = after, stop = last_wanted(after, end, 1); i < stop; ++i) {
+                *a = edge_prim(e[i]);
+                a += edge_end_bit(e[i]);
+            }
             return std::make_pair(b, a);
         };
         if (n_prims < kPartsMinPrims) {
@@ -338,7 +352,7 @@ private:
                     int depth, int *prims0, int *prims1, int bad_refines, int level)
     {
         if (size_t(node_num) == nodes.size())
-            nodes.push_back(fpg_node{});
+            nodes.push_back(KdNode{});
         deepest = std::max(deepest, level);
         const BuildOptions &opt = sh_.opt;
         if (n_prims <= opt.max_prims || depth == 0) {
@@ -430,7 +444,7 @@ private:
         build_tree(node_num + 1, b0, prims0, n0, depth - 1, prims0, prims1 + n_prims, bad_refines,
                    level + 1);
         const int above_child = int(nodes.size());
-        fpg_node &nd = nodes[size_t(node_num)];
+        KdNode &nd = nodes[size_t(node_num)];
         nd.split = t_split;
         nd.flags = uint32_t(best_axis);
         nd.above_child = uint32_t(above_child);
@@ -460,11 +474,12 @@ KdTree build_sah_kdtree(const std::vector<Box> &prim_bounds, const Box &world,
     // start and join cost more than such a build)
     BuildShared sh(n >= size_t(kForkMinPrims) ? std::max(1u, threads) : 1u);
     sh.opt = opt;
-    reserve_huge(sh.keys, 6 * n);
-    for (size_t p = 0; p < n; ++p) {
-        for (int axis = 0; axis < 3; ++axis) {
-            sh.keys.push_back(make_edge(prim_bounds[p].lo[axis], uint32_t(p), false));
-            sh.keys.push_back(make_edge(prim_bounds[p].hi[axis], uint32_t(p), true));
+    for (int axis = 0; axis < 3; ++axis) {
+        std::vector<EdgeKey> &k = sh.keys[axis];
+        reserve_huge(k, 2 * n);
+        for (size_t p = 0; p < n; ++p) {
+            k.push_back(make_edge(prim_bounds[p].lo[axis], uint32_t(p), false));
+            k.push_back(make_edge(prim_bounds[p].hi[axis], uint32_t(p), true));
         }
     }
     std::unique_ptr<int[]> prim_nums(new int[n]);

@@ -19,7 +19,7 @@ namespace fpgray {
 namespace detail {
 
 struct KdTree {
-    std::vector<fpg_node> nodes;
+    std::vector<KdNode> nodes;  // the card's fpg_node, byte for byte (public_layout.cpp)
     std::vector<uint32_t> prim_indices;
     int depth = 0;  // the deepest leaf (root = 0)
 };

@@ -10,6 +10,9 @@
 // is checked against the old builder's before its time counts.
 //
 // usage: fpgray-builder-bench BENCH_DIR [runs]
+//        fpgray-builder-bench --build MESH THREADS REPEATS
+// The second form only builds MESH (bunny, sponza or bathroom) with the
+// builder, REPEATS times: a workload for perf record, nothing else in it.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -87,8 +90,45 @@ struct Case {
 
 }  // namespace
 
+namespace {
+
+fpgray::Mesh load_case(const std::string &name)
+{
+    if (name == "bunny")
+        return fpgray::load_mesh(fpgtest::scene_path("stanford-bunny.obj"));
+    if (name == "sponza")
+        return fpgray::load_mesh(fpgtest::scene_path("sponza-dabrovic.obj"));
+    if (name == "bathroom")
+        return fpgex::load_pbrt_scene(fpgtest::scene_path("pbrt-v3/bathroom/bathroom.pbrt")).mesh;
+    throw std::runtime_error(name + ": not one of bunny, sponza, bathroom");
+}
+
+// --build MESH THREADS REPEATS: the builder alone, for a profiler
+int build_only(const std::string &name, int threads, int repeats)
+{
+    const fpgray::Mesh mesh = load_case(name);
+    Times t;
+    size_t nodes = 0;
+    for (int r = 0; r < repeats; ++r)
+        time_min(t, [&] { nodes = build_with_threads(mesh, threads).nodes().size(); });
+    std::printf("%s, %d thread(s): %zu nodes, fastest of %d: %.3f s wall, %.3f s CPU\n",
+                name.c_str(), threads, nodes, repeats, t.wall, t.cpu);
+    return 0;
+}
+
+}  // namespace
+
 int main(int argc, char **argv)
 {
+    if (argc == 5 && std::strcmp(argv[1], "--build") == 0) {
+        try {
+            return build_only(argv[2], std::max(1, std::atoi(argv[3])),
+                              std::max(1, std::atoi(argv[4])));
+        } catch (const std::exception &e) {
+            std::fprintf(stderr, "fpgray-builder-bench: %s\n", e.what());
+            return 1;
+        }
+    }
     if (argc < 2) {
         std::fprintf(stderr, "usage: %s BENCH_DIR [runs]\n", argv[0]);
         return 2;
@@ -97,10 +137,9 @@ int main(int argc, char **argv)
     try {
         fpgbench::BenchRows rows(argv[1], "builder");
         std::vector<Case> cases;
-        cases.push_back({"stanford-bunny", fpgray::load_mesh(fpgtest::scene_path("stanford-bunny.obj"))});
-        cases.push_back({"sponza", fpgray::load_mesh(fpgtest::scene_path("sponza-dabrovic.obj"))});
-        cases.push_back({"bathroom", fpgex::load_pbrt_scene(fpgtest::scene_path(
-                                         "pbrt-v3/bathroom/bathroom.pbrt")).mesh});
+        cases.push_back({"stanford-bunny", load_case("bunny")});
+        cases.push_back({"sponza", load_case("sponza")});
+        cases.push_back({"bathroom", load_case("bathroom")});
         std::printf("SAH k-d tree build, fastest of %d interleaved runs; seconds; load average "
                     "%s\n",
                     runs, load_average().c_str());
