@@ -12,8 +12,8 @@
 # cache entry is filled in a temp dir and renamed into place, so a half-built
 # cache is never used.
 #
-# Only what generic-fuzz needs is built: x86_64-softmmu, no tools, no docs,
-# no default features, and of the devices only the pc machine (i440fx) and
+# Only what generic-fuzz needs is built: x86_64-softmmu without TCG, no
+# tools, no docs, no default features, and of the devices only the pc machine (i440fx) and
 # fpgray (--without-default-devices plus fuzz-devices.mak beside this script):
 # about a third of the compile steps of a default device set.
 #
@@ -35,7 +35,10 @@ cache_root=${FPGRAY_CACHE:-$HOME/.cache/fpgray}
 
 ver=$(apt-cache showsrc qemu 2>/dev/null | sed -n 's/^Version: //p' | sort -V | tail -n 1)
 
-config=(--target-list=x86_64-softmmu --without-default-features --enable-tcg
+# no TCG: generic-fuzz drives the machine through the qtest accelerator and
+# never runs guest code, and TCG's translator is the costliest part of the
+# build (KVM, a few files, stands in as the target's accelerator)
+config=(--target-list=x86_64-softmmu --without-default-features --enable-kvm --disable-tcg
         --enable-fuzzing --enable-sanitizers --disable-docs --disable-tools
         --disable-werror --cc=clang --cxx=clang++ --disable-debug-info
         --without-default-devices --with-devices-x86_64=fpgray-fuzz)
