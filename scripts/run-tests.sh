@@ -88,27 +88,6 @@ finish() {
   cat "$steps/$name.out"
 }
 
-# Every CMake build of make test compiles through ccache, kept in the cache
-# folder beside the kernel and QEMU: in one cold run the bare clone's and
-# the package's builds find what the release build compiled (same flags,
-# paths made relative: CCACHE_BASEDIR=/), and a fresh clone on the same
-# machine finds everything an earlier run compiled. ccache goes by the
-# preprocessed source and the whole command line, so a hit is the object
-# the compiler would have made. Not for `make build` outside make test.
-use_ccache() {
-  command -v ccache > /dev/null || return 0
-  export CCACHE_DIR=${FPGRAY_CACHE:-$HOME/.cache/fpgray}/ccache
-  export CCACHE_BASEDIR=/ CCACHE_NOHASHDIR=1 CCACHE_MAXSIZE=4G
-  export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
-  ccache --zero-stats > /dev/null
-}
-ccache_stats() {
-  [ -n "${CCACHE_DIR:-}" ] || return 0
-  echo "ccache ($CCACHE_DIR): $(ccache --print-stats | awk -F'\t' '
-    $1 == "direct_cache_hit" || $1 == "preprocessed_cache_hit" { h += $2 }
-    $1 == "cache_miss" { m = $2 } END { printf "%d hits, %d misses", h, m }')"
-}
-
 run_all() {
   local t0 s host=() pool=() o=()
   t0=$(date +%s)
@@ -126,7 +105,6 @@ run_all() {
     s=$(date +%s)
     scripts/setup-deps.sh all 2>&1 || echo deps >> "$steps/failed"
     echo "time deps: $(( $(date +%s) - s )) s, load $(cut -d' ' -f1-3 /proc/loadavg)"
-    use_ccache
     [ -z "$early" ] || background early $early
     if [ -n "$after_build" ]; then
       step build build
@@ -149,7 +127,6 @@ run_all() {
     finish after-build
     finish early
   fi
-  ccache_stats
   cpu_now
   echo "time make test: $(( $(date +%s) - t0 )) s, $cpu s CPU, load $(cut -d' ' -f1-3 /proc/loadavg) at the end"
 }

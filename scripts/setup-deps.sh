@@ -2,7 +2,7 @@
 # Install the Debian packages the build and tests need, once: packages that
 # are already installed are not touched, and apt-get runs only if something
 # is missing. Usage: scripts/setup-deps.sh GROUP...   (default: host)
-# GROUP is one of the lists below (host qemu vm kernel fuzz pbrt abi deb test) or all.
+# GROUP is one of the lists below (host qemu vm kernel fuzz pbrt abi deb) or all.
 set -euo pipefail
 
 host_pkgs=(build-essential cmake ninja-build pkg-config
@@ -27,10 +27,8 @@ pbrt_pkgs=(xz-utils patch python3  # unpack and patch pbrt-v3, the scene variant
 abi_pkgs=(abigail-tools xz-utils)  # libfpgray's ABI check (mk/api-abi.mk)
 # make deb and its tests: the Debian packages, the module through DKMS
 deb_pkgs=(dpkg-dev debhelper dh-dkms dkms fakeroot lintian help2man adduser)
-# make test only: a compiler cache for its CMake builds (scripts/run-tests.sh)
-test_pkgs=(ccache)
 
-groups=(host qemu vm kernel fuzz pbrt abi deb test)
+groups=(host qemu vm kernel fuzz pbrt abi deb)
 [ $# -gt 0 ] || set -- host
 want=()
 for g in "$@"; do
