@@ -13,8 +13,12 @@ FUZZ_TEST_S ?= 20
 fuzz: deps
 	tests/fuzz/run-fuzz.sh $(BUILD) $(FUZZ_S)
 
+# at nice 15 whoever asks for it: in a cold make test the pool's
+# test-generic-fuzz may get to it before the background build does, and
+# then it must not take the cores from the debug kernel (nice 10) and the
+# guests, which everything else waits for
 qemu-fuzz: deps
-	tests/fuzz/build-qemu-fuzz.sh $(BUILD)
+	nice -n 15 tests/fuzz/build-qemu-fuzz.sh $(BUILD)
 
 # test-fuzz: the four libFuzzer targets, a host stage. test-generic-fuzz:
 # QEMU's generic-fuzz, a stage of make test's pool: the fuzzing QEMU is
