@@ -40,15 +40,9 @@ prebuilt=${FPGRAY_TEST_PREBUILT:-}
 jobs=${FPGRAY_TEST_JOBS:-2}
 
 mk() { make --no-print-directory -k "$@"; }
-# CPU seconds (user + sys) of every finished child of this shell so far,
-# into $cpu: what a step costs whatever else the machine runs (`times` in
-# this shell itself: in a $(...) subshell it would see only its own)
-cpu_now() {
-  local f=$steps/times.$BASHPID
-  times > "$f"
-  cpu=$(sed -n 2p "$f" |
-        awk '{ n = 0; for (i = 1; i <= 2; i++) { split($i, t, /[ms]/); n += t[1] * 60 + t[2] } printf "%d", n }')
-}
+. "$(dirname "$0")/children-cpu.sh"
+# CPU seconds of every finished child of this shell so far, into $cpu
+cpu_now() { children_cpu cpu "$steps/times.$BASHPID"; }
 in_list() { local x=$1; shift; for y in "$@"; do [ "$x" = "$y" ] && return 0; done; return 1; }
 
 # step NAME MAKE-ARGS...: one make in the foreground, timed, its failure kept

@@ -35,17 +35,10 @@ timeout_s=${FPGRAY_VM_TIMEOUT:-600}
 img=$(mktemp -d)
 # shellcheck disable=SC2034  # used by the EXIT trap's time line
 t0=$(date +%s)
-# CPU seconds (user + sys) of this script's finished children (QEMU, the
-# cpio), into $vm_cpu: what the VM costs whatever else the machine runs
-# (`times` in this shell itself: in a $(...) subshell it sees only its own)
-vm_cpu() {
-  times > "$img.times"
-  vm_cpu=$(sed -n 2p "$img.times" |
-    awk '{ n = 0; for (i = 1; i <= 2; i++) { split($i, t, /[ms]/); n += t[1] * 60 + t[2] } printf "%d", n }')
-  rm -f "$img.times"
-}
+# the time line: wall and CPU seconds of this script's children (QEMU, cpio)
+. "$root/scripts/children-cpu.sh"
 trap 'rm -rf "$img"; [ -n "${FPGRAY_VM_INTERACTIVE:-}" ] ||
-  { vm_cpu; echo "time vm $name: $(( $(date +%s) - t0 )) s, $vm_cpu s CPU"; }' EXIT
+  { children_cpu vm_cpu "$img.times"; echo "time vm $name: $(( $(date +%s) - t0 )) s, $vm_cpu s CPU"; }' EXIT
 mkdir -p "$img"/{bin,sbin,proc,sys,dev,tmp,tests,lib,lib64,usr/bin,modules}
 cp /bin/busybox "$img/bin/busybox"
 add_bin() {  # a program and the libraries ldd names, at their own paths
@@ -100,25 +93,26 @@ accel=$(cat "$accel_file")
 cpu=""
 [ "$accel" = kvm ] && cpu="-cpu host"
 
+# Two CPUs as two sockets: the debug kernel has no ACPI and finds its CPUs
+# in SeaBIOS's MP table, which lists one CPU per package; QEMU's default
+# topology for -smp 2 is one package of two cores, and that kernel then
+# ran on one CPU
+smp=2,sockets=2,cores=1,threads=1
 if [ -n "${FPGRAY_VM_INTERACTIVE:-}" ]; then
   # shellcheck disable=SC2086
   exec "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults -machine q35 \
-    -accel "$accel" $cpu -smp 2,sockets=2,cores=1,threads=1 -m 1024M -nographic -no-reboot -serial mon:stdio \
+    -accel "$accel" $cpu -smp "$smp" -m 1024M -nographic -no-reboot -serial mon:stdio \
     -kernel "$kernel" -initrd "$vm/$name.cpio" \
     -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend fpgray.shell=1" \
     -device isa-debug-exit,iobase=0xf4,iosize=0x04 $devices
 fi
 log=$vm/$name.log
 # no_timer_check: under TCG on a loaded host the kernel's check of the
-# IO-APIC timer can fail and panic the boot; the emulated timer is fine.
-# Two CPUs as two sockets: the debug kernel has no ACPI and finds its CPUs
-# in SeaBIOS's MP table, which lists one CPU per package; QEMU's default
-# topology for -smp 2 is one package of two cores, and that kernel then
-# ran on one CPU
+# IO-APIC timer can fail and panic the boot; the emulated timer is fine
 set +e
 # shellcheck disable=SC2086
 timeout "$timeout_s" "$qemu" -L /usr/share/seabios -L /usr/share/qemu -nodefaults \
-  -machine q35 -accel "$accel" $cpu -smp 2,sockets=2,cores=1,threads=1 -m 1024M -nographic -no-reboot -serial stdio \
+  -machine q35 -accel "$accel" $cpu -smp "$smp" -m 1024M -nographic -no-reboot -serial stdio \
   -kernel "$kernel" -initrd "$vm/$name.cpio" \
   -append "console=ttyS0 panic=-1 quiet no_timer_check $kappend ${FPGRAY_VM_APPEND:-} ${FPGRAY_VM_SHOW:+fpgray.show=1}" \
   -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
