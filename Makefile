@@ -48,11 +48,10 @@ GUEST_TOOLS = $(RELEASE)/examples/tools/fpgray-info
 vm-prepare: build qemu
 	tests/vm/prepare.sh $(BUILD) > /dev/null
 
-test-vm: vm-prepare kernel-debug
-	FPGRAY_VM_KERNEL=debug FPGRAY_VM_APPEND=fpgray.cards=1 tests/vm/boot.sh $(BUILD) one-card \
-	  "-device fpgray" tests/vm/guest/sees-cards.sh -- $(GUEST_TOOLS)
-	FPGRAY_VM_KERNEL=debug FPGRAY_VM_APPEND=fpgray.cards=2 tests/vm/boot.sh $(BUILD) two-cards \
-	  "-device fpgray -device fpgray" tests/vm/guest/sees-cards.sh -- $(GUEST_TOOLS)
+# the cards on the bus (IDs, BAR, MSI through sysfs and libpci): two cards on
+# the debug kernel in guest-two-cards below, one on Debian's in
+# guest-full-stack-stock
+test-vm: guest-two-cards
 
 KDIR_GUEST = /usr/src/linux-headers-$(shell tests/vm/prepare.sh $(BUILD) 2>/dev/null)
 DRIVER_KO  = driver/fpgray.ko
@@ -68,34 +67,41 @@ DBG = FPGRAY_VM_KERNEL=debug
 driver: vm-prepare
 	$(MAKE) -C driver KDIR=$(KDIR_GUEST)
 
-# the driver in the guest: the full stack (stock and debug kernel), one VM
-# per fault, two cards, device_del (pciehp and SHPC), zero-copy, the
+# the driver in the guest: the full stack (stock and debug kernel, both data
+# paths), the faulty cards, two cards, device_del (pciehp and SHPC), the
 # library's suite on the debug kernel. Every VM is a target of its own, so
 # that make test runs two at a time (scripts/run-tests.sh, mk/kernel.mk);
 # make test-driver alone runs them one after the other, as before.
-DRIVER_VMS = guest-full-stack guest-library-debug guest-full-stack-stock guest-zero-copy \
-             guest-zero-copy-stock guest-signal guest-two-cards-driver guest-device-del \
-             guest-device-del-shpc guest-lost-irq guest-hung-card
+DRIVER_VMS = guest-full-stack guest-library-debug guest-full-stack-stock guest-faults \
+             guest-two-cards guest-device-del guest-device-del-shpc
 .PHONY: test-driver driver-checkpatch $(DRIVER_VMS)
 test-driver: driver-checkpatch $(DRIVER_VMS)
 
 driver-checkpatch: driver
 	scripts/checkpatch.sh $(BUILD)
 
-# (the timeouts only catch a hung guest: two guests side by side under TCG
-# on a loaded machine take several times what one takes on a quiet one)
+# Debian's kernel: the driver's tests on the default data path (by size),
+# the ioctl fuzzer, then the library's suite and the examples on the pinned
+# path (zero-copy; the debug kernel's library-debug runs the suite on the
+# default one), and the module out and in again. (The timeouts only catch
+# a hung guest: two guests side by side under TCG on a loaded machine take
+# several times what one takes on a quiet one.)
 guest-full-stack-stock: driver
 	FPGRAY_VM_TIMEOUT=1800 FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) full-stack-stock "-device fpgray" \
-	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
-	  $(G)/40-driver-during.sh $(G)/29-ioctl-fuzz.sh $(G)/50-library-suite.sh \
+	  $(G)/sees-cards.sh $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/30-driver-concurrent.sh \
+	  $(G)/40-driver-during.sh $(G)/29-ioctl-fuzz.sh $(G)/31-zerocopy-on.sh $(G)/50-library-suite.sh \
 	  $(G)/60-examples.sh $(G)/80-rmmod-insmod.sh $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
 
+# the driver's tests on the debug kernel, then again on the pinned path
+# (zero-copy: 31-zerocopy-on.sh; in the same VM, as each boot of the debug
+# kernel and its kmemleak scans cost most of a minute of CPU under TCG)
+DRIVER_TESTS = $(G)/20-driver-basic.sh $(G)/28-driver-policy.sh $(G)/30-driver-concurrent.sh \
+               $(G)/40-driver-during.sh
 guest-full-stack: driver-debug
 	$(DBG) FPGRAY_VM_TIMEOUT=1800 tests/vm/boot.sh $(BUILD) full-stack "-device fpgray" \
-	  $(G)/10-driver-load.sh $(G)/20-driver-basic.sh $(G)/28-driver-policy.sh \
-	  $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh $(G)/20-driver-basic.sh \
+	  $(G)/10-driver-load.sh $(DRIVER_TESTS) $(G)/20-driver-basic.sh \
 	  $(G)/26-sysfs-unbind.sh $(G)/27-probe-faults.sh $(G)/80-rmmod-insmod.sh \
-	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
+	  $(G)/31-zerocopy-on.sh $(DRIVER_TESTS) $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 
 # the rest of the full stack on the debug kernel, in a VM of its own so
 # that it runs beside the one above: the ioctl fuzzer, then on the same card
@@ -106,23 +112,25 @@ guest-library-debug: driver-debug
 	  "-device fpgray" $(G)/10-driver-load.sh $(G)/29-ioctl-fuzz.sh $(G)/50-library-suite.sh \
 	  $(G)/60-examples.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 
-guest-hung-card: driver-debug
-	$(DBG) tests/vm/boot.sh $(BUILD) hung-card "-device fpgray,fault-hang=on" \
-	  $(G)/10-driver-load.sh $(G)/21-driver-timeout.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
+# the faults, one card each in one debug-kernel VM (fpgray.card_* on the
+# command line tells each test its card): a card that never finishes, one
+# that drops its first three interrupts, one that takes 3 ms per unit
+# (signals and waiters during its transfers)
+FAULT_CARDS = "-device fpgray,fault-hang=on -device fpgray,fault-drop-irqs=3 -device fpgray,fault-delay-us=3000"
+guest-faults: driver-debug
+	$(DBG) FPGRAY_VM_APPEND="fpgray.card_hang=0 fpgray.card_dropirq=1 fpgray.card_delay=2" \
+	  tests/vm/boot.sh $(BUILD) faults $(FAULT_CARDS) $(G)/10-driver-load.sh \
+	  $(G)/21-driver-timeout.sh $(G)/22-driver-dropirq.sh $(G)/23-driver-signal.sh \
+	  $(G)/25-driver-waiters.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 
-guest-lost-irq: driver-debug
-	$(DBG) tests/vm/boot.sh $(BUILD) lost-irq "-device fpgray,fault-drop-irqs=3" \
-	  $(G)/10-driver-load.sh $(G)/22-driver-dropirq.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
-
-guest-signal: driver-debug
-	$(DBG) tests/vm/boot.sh $(BUILD) signal "-device fpgray,fault-delay-us=3000" \
-	  $(G)/10-driver-load.sh $(G)/23-driver-signal.sh $(G)/25-driver-waiters.sh \
-	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
-
-guest-two-cards-driver: driver-debug
-	$(DBG) tests/vm/boot.sh $(BUILD) two-cards-driver "-device fpgray -device fpgray" \
-	  $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/24-minor-reuse.sh \
-	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
+# two cards in one debug-kernel VM: seen on the bus, bound, used side by
+# side, minors reused, and the card resources (FPGRAY_IOC_ALLOC/FREE) that
+# two processes and two files share (one VM: each boot of the debug kernel
+# and its kmemleak scans cost most of a minute of CPU under TCG)
+guest-two-cards: driver-debug
+	$(DBG) FPGRAY_VM_APPEND=fpgray.cards=2 tests/vm/boot.sh $(BUILD) two-cards "-device fpgray -device fpgray" \
+	  $(G)/sees-cards.sh $(G)/10-driver-load.sh $(G)/24-two-cards.sh $(G)/24-minor-reuse.sh \
+	  $(G)/72-card-resources.sh $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
 
 # device_del during a transfer: behind a PCIe root port (pciehp) and behind
 # a PCI bridge (SHPC, where lockdep stays on to the end: tests/vm/device-del.sh)
@@ -131,17 +139,6 @@ guest-device-del: driver-debug
 
 guest-device-del-shpc: driver-debug
 	$(DBG) FPGRAY_VM_HOTPLUG=shpc tests/vm/device-del.sh $(BUILD) $(GUEST_DBG)
-
-guest-zero-copy: driver-debug
-	$(DBG) FPGRAY_VM_TIMEOUT=1800 FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
-	  $(BUILD) zero-copy "-device fpgray" $(G)/10-driver-load.sh $(G)/20-driver-basic.sh \
-	  $(G)/28-driver-policy.sh $(G)/30-driver-concurrent.sh $(G)/40-driver-during.sh \
-	  $(G)/99-dmesg-clean.sh -- $(GUEST_DBG)
-
-guest-zero-copy-stock: driver
-	FPGRAY_VM_TIMEOUT=1800 FPGRAY_VM_DIRS=$(SCENES_DIR) FPGRAY_VM_APPEND=fpgray.params=zerocopy=1 tests/vm/boot.sh \
-	  $(BUILD) zero-copy-stock "-device fpgray" $(G)/10-driver-load.sh $(G)/50-library-suite.sh \
-	  $(G)/99-dmesg-clean.sh -- $(GUEST_ALL)
 
 # an interactive guest with one card, for driver work (leave: poweroff -f);
 # FPGRAY_VM_KERNEL=debug boots the debug kernel (then: make vm-debug)

@@ -5,8 +5,9 @@
 # one Device, the thesis API, device groups): the Embree comparisons add no
 # concurrency and take ten times as long under TSan. The install check is left out: it
 # builds outside programs without the sanitizer runtimes.
-# Cold: the library and test_api built again, about 5 minutes per build on
-# 2 idle cores; warm: the runs alone, a few minutes each.
+# Cold: the library and test_api built again (for TSan only the four
+# suites' files: test_api_tsan), a few minutes per build on 2 idle cores;
+# warm: the runs alone, a few minutes each.
 TSAN := $(BUILD)/tsan
 # a 64 MiB in-process card: the sanitizers' allocators touch (TSan) or
 # poison every page of the default 256 MiB card RAM at creation
@@ -26,7 +27,7 @@ $(TSAN)/build.ninja: | deps
 	      -DFPGRAY_TSAN=ON -DFPGRAY_BUILD_EXAMPLES=OFF $(CMAKE_FLAGS)
 
 test-api-tsan: deps $(TSAN)/build.ninja
-	cmake --build $(TSAN) -j $(JOBS) --target test_api
+	cmake --build $(TSAN) -j $(JOBS) --target test_api_tsan
 	cd $(TSAN) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
 	  $(API_SAN_CTEST) -R $(API_TSAN_SUITES)
 

@@ -39,13 +39,15 @@ fuzz-guest: driver-debug vm-prepare
 #   TEST_EARLY        the debug kernel, then the fuzzing QEMU, built at
 #                     nice 10 from the start
 #   TEST_AFTER_BUILD  pbrt, built at nice 10 once libfpgray is built
-#   TEST_POOL         the guest stages (and test-pbrt, which only waits for
-#                     pbrt), run after the host stages TEST_JOBS at a time,
-#                     longest first; test-driver's VMs count one each
+#   TEST_POOL         the guest stages (and test-pbrt and test-kd-pbrt,
+#                     which need pbrt: as host stages they would build it
+#                     beside the background's build), run after the host
+#                     stages TEST_JOBS at a time, longest first;
+#                     test-driver's VMs count one each
 #   TEST_PREBUILT     what the pool takes as made: built before it
 TEST_EARLY       := kernel-debug qemu-fuzz
 TEST_AFTER_BUILD := pbrt
 TEST_POOL        := test-driver test-multi test-pbrt test-pbrt-guest test-timing test-vm \
-                    test-generic-fuzz
+                    test-generic-fuzz test-kd-pbrt
 TEST_PREBUILT    := deps build qemu vm-prepare deps-pbrt pbrt
 TEST_JOBS        ?= 2

@@ -1,9 +1,9 @@
 # Several cards as one Device (issue 12 target 5) and the driver's card
 # resources (issue 14 item 4), in the guest with two cards.
 #   make test-multi   the library's DeviceGroup and CardResources suites on
-#                     two cards through fpgray.ko (stock kernel), and the
+#                     two cards through fpgray.ko (stock kernel); the
 #                     CardResources suite again on the debug kernel (KASAN,
-#                     lockdep, kmemleak): two VMs
+#                     lockdep, kmemleak) is in the Makefile's guest-two-cards
 #   make bench-multi  a group of two against one card, in-process (two
 #                     in-process cards on two threads) and in the guest
 #                     (two cards through the driver): rows multi-in-process
@@ -16,12 +16,9 @@ MULTI_GUEST_BINS = $(DRIVER_KO) $(RELEASE)/tests/api/test_api $(RELEASE)/tests/b
 
 .PHONY: test-multi bench-multi
 
-test-multi: driver driver-debug
+test-multi: driver
 	FPGRAY_VM_DIRS=$(SCENES_DIR) tests/vm/boot.sh $(BUILD) multi-card "-device fpgray -device fpgray" \
 	  $(G)/10-driver-load.sh $(G)/70-multi-card.sh $(G)/99-dmesg-clean.sh -- $(MULTI_GUEST_BINS)
-	$(DBG) tests/vm/boot.sh $(BUILD) card-resources-debug "-device fpgray" \
-	  $(G)/10-driver-load.sh $(G)/72-card-resources.sh $(G)/99-dmesg-clean.sh -- \
-	  $(DRIVER_KO_DEBUG) $(RELEASE)/tests/api/test_api
 
 bench-multi: build driver
 	mkdir -p $(BUILD)/bench

@@ -125,6 +125,16 @@ for i, x in enumerate(a):
 }
 
 if [ ! -d "$cache" ]; then
+  # one build per key at a time (two in one work tree would undo each
+  # other's steps): a second caller waits here, then finds the cache
+  mkdir -p "$(dirname "$cache")"
+  exec 8> "$cache.lock"
+  if ! flock -n 8; then
+    echo "pbrt build: waiting for the pbrt build already running ($cache.lock)"
+    flock 8
+  fi
+fi
+if [ ! -d "$cache" ]; then
   build_pbrt
 else
   echo "pbrt build: pbrt from the cache $cache"

@@ -14,6 +14,21 @@ add_executable(test_api
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 
+# ThreadSanitizer runs only the suites where threads meet (mk/api-sanitizers.mk,
+# whose name filter also takes CardResources' thesis-API cases): their files
+# alone, so that its build compiles none of the others
+if(FPGRAY_TSAN)
+  add_executable(test_api_tsan
+    test_thesis_api.cpp
+    test_api_robustness.cpp
+    test_no_silent_wrong_answers.cpp
+    test_device_group.cpp
+    test_card_resources.cpp
+    ../support/embree_oracle.cpp)
+  target_link_libraries(test_api_tsan PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
+  gtest_discover_tests(test_api_tsan DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
+endif()
+
 # Build a small outside program against an installed copy, with pkg-config
 # and with find_package(FPGRay), shared and static.
 add_test(NAME install_consumers

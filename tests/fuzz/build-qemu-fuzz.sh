@@ -38,9 +38,13 @@ ver=$(apt-cache showsrc qemu 2>/dev/null | sed -n 's/^Version: //p' | sort -V | 
 # no TCG: generic-fuzz drives the machine through the qtest accelerator and
 # never runs guest code, and TCG's translator is the costliest part of the
 # build (KVM, a few files, stands in as the target's accelerator)
+# -O1 (after meson's -O2, so it wins): what ASan's and libFuzzer's own docs
+# build fuzzers with, and a cheaper compile of the ~900 files than -O2; a
+# make test run fuzzes for 20 s, so the compile is most of what it costs
 config=(--target-list=x86_64-softmmu --without-default-features --enable-kvm --disable-tcg
         --enable-fuzzing --enable-sanitizers --disable-docs --disable-tools
         --disable-werror --cc=clang --cxx=clang++ --disable-debug-info
+        --extra-cflags=-O1
         --without-default-devices --with-devices-x86_64=fpgray-fuzz)
 devices=$root/tests/fuzz/fuzz-devices.mak
 # the key: the source package, the configure line, this script, the device
@@ -106,7 +110,9 @@ ln -sfn "$root/emulator/qemu/fpgray-test.c" "$own/tests/qtest/fpgray-test.c"
 cmp -s "$devices" "$own/configs/devices/x86_64-softmmu/fpgray-fuzz.mak" ||
   cp "$devices" "$own/configs/devices/x86_64-softmmu/fpgray-fuzz.mak"
 
-bld="$build/qemu-fuzz/build-$vdir"
+# named by the configure line: a tree configured with another one (an older
+# checkout's) is never built on and filed under this line's key
+bld="$build/qemu-fuzz/build-$vdir-$(echo "${config[*]}" | sha256sum | cut -c1-12)"
 if [ ! -f "$bld/build.ninja" ]; then
   rm -rf "$bld"
   mkdir -p "$bld"

@@ -2,14 +2,16 @@
 # Trace or KASAN report. Lockdep, DMA-API debugging and DEBUG_OBJECTS
 # report through WARNING or INFO:, page poisoning through "corrupt"
 # (pagealloc: memory corruption). On the debug kernel kmemleak scans too
-# and must find nothing new since boot (init marked the rest seen), and
+# and must find nothing (boot included: init does not hide anything), and
 # lockdep must still be on: it switches itself off after its first report
 # (or when its tables overflow), and a run it stopped watching proves no
 # locking. A run booted with lockdep.prove_locking=0 says so instead.
 bad='BUG|Oops|WARNING|Call Trace|KASAN|UBSAN|INFO: |corrupt|general protection|Bad page|ODEBUG'
 kml=/sys/kernel/debug/kmemleak
 if [ -e $kml ]; then
-  # an object counts as leaked once unreferenced for 5 s: scan, wait, scan
+  # an object is reported once unreferenced and at least 5 s old, and only
+  # by a scan that finds its contents as the scan before it did (a first
+  # scan only takes their checksum): scan, wait, scan
   echo scan > $kml
   sleep 6
   echo scan > $kml
