@@ -72,7 +72,7 @@ driver: vm-prepare
 # library's suite on the debug kernel. Every VM is a target of its own, so
 # that make test runs two at a time (scripts/run-tests.sh, mk/kernel.mk);
 # make test-driver alone runs them one after the other, as before.
-DRIVER_VMS = guest-full-stack guest-library-debug guest-full-stack-stock guest-faults \
+DRIVER_VMS = guest-library-debug guest-full-stack guest-full-stack-stock guest-faults \
              guest-two-cards guest-device-del guest-device-del-shpc
 .PHONY: test-driver driver-checkpatch $(DRIVER_VMS)
 test-driver: driver-checkpatch $(DRIVER_VMS)

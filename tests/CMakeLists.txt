@@ -31,6 +31,16 @@ add_executable(test_core
 target_link_libraries(test_core PRIVATE fpgray_test_support GTest::gtest_main)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+# The test programs compile as unity builds (up to 8 sources a compiler run,
+# the gtest and STL headers parsed once for them): half the CPU time of
+# their build, which make test pays in the release, ASan and TSan trees.
+# The library, the card model, the tools and the benchmarks compile file
+# by file as always. Files whose file-local helpers share a name with
+# another file's compile on their own.
+set_target_properties(fpgray_test_support test_core PROPERTIES UNITY_BUILD ON)
+set_source_files_properties(core/test_bad_input.cpp core/test_stream_chunks.cpp
+  core/test_timing_ddr3.cpp core/test_timing_scenes.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 add_subdirectory(mesh)
 add_subdirectory(soak)
 

@@ -13,6 +13,9 @@ add_executable(test_api
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
 gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
+# a unity build, as test_core (tests/CMakeLists.txt)
+set_target_properties(test_api PROPERTIES UNITY_BUILD ON)
+set_source_files_properties(test_device_group.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # ThreadSanitizer runs only the suites where threads meet (mk/api-sanitizers.mk,
 # whose name filter also takes CardResources' thesis-API cases): their files
@@ -26,6 +29,7 @@ if(FPGRAY_TSAN)
     test_card_resources.cpp
     ../support/embree_oracle.cpp)
   target_link_libraries(test_api_tsan PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
+  set_target_properties(test_api_tsan PROPERTIES UNITY_BUILD ON)
   gtest_discover_tests(test_api_tsan DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 endif()
 
@@ -46,6 +50,7 @@ add_executable(test_builder_identity
 target_compile_options(test_builder_identity PRIVATE -ffp-contract=off -fno-fast-math)
 target_include_directories(test_builder_identity PRIVATE ${PROJECT_SOURCE_DIR}/examples/explore)
 target_link_libraries(test_builder_identity PRIVATE fpgray fpgray_test_support GTest::gtest_main)
+set_target_properties(test_builder_identity PROPERTIES UNITY_BUILD ON)
 gtest_discover_tests(test_builder_identity DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "api;builder" TIMEOUT 1200)
 
