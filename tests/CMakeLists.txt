@@ -34,10 +34,12 @@ gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 # The test programs compile as unity builds (up to 8 sources a compiler run,
 # the gtest and STL headers parsed once for them): half the CPU time of
 # their build, which make test pays in the release, ASan and TSan trees.
-# The library, the card model, the tools and the benchmarks compile file
-# by file as always. Files whose file-local helpers share a name with
-# another file's compile on their own.
-set_target_properties(fpgray_test_support test_core PROPERTIES UNITY_BUILD ON)
+# The library, the card model, the tools, the benchmarks and the support
+# library compile file by file as always (the support library's objects
+# must stay apart: the benchmarks take its oracles without its gtest-using
+# card rig). Files whose file-local helpers share a name with another
+# file's compile on their own.
+set_target_properties(test_core PROPERTIES UNITY_BUILD ON)
 set_source_files_properties(core/test_bad_input.cpp core/test_stream_chunks.cpp
   core/test_timing_ddr3.cpp core/test_timing_scenes.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
