@@ -1,33 +1,32 @@
 find_package(embree 3 REQUIRED)
 
+# the suites where threads meet: ThreadSanitizer runs these alone
+# (test_api_tsan below; mk/api-sanitizers.mk's name filter also takes
+# CardResources' thesis-API cases)
+set(API_THREAD_SUITES
+  test_thesis_api.cpp
+  test_api_robustness.cpp
+  test_no_silent_wrong_answers.cpp
+  test_device_group.cpp
+  test_card_resources.cpp)
+# the unity builds of both (tests/CMakeLists.txt): this file's helpers share
+# a name with another file's
+set_source_files_properties(test_device_group.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 add_executable(test_api
   test_builder.cpp
   test_device_vs_embree.cpp
   test_batches.cpp
-  test_thesis_api.cpp
-  test_api_robustness.cpp
   test_timing_api.cpp
-  test_no_silent_wrong_answers.cpp
-  test_device_group.cpp
-  test_card_resources.cpp
+  ${API_THREAD_SUITES}
   ../support/embree_oracle.cpp)
 target_link_libraries(test_api PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
-gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
-# a unity build, as test_core (tests/CMakeLists.txt)
 set_target_properties(test_api PROPERTIES UNITY_BUILD ON)
-set_source_files_properties(test_device_group.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+gtest_discover_tests(test_api DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
 
-# ThreadSanitizer runs only the suites where threads meet (mk/api-sanitizers.mk,
-# whose name filter also takes CardResources' thesis-API cases): their files
-# alone, so that its build compiles none of the others
+# only the thread suites' files, so that the TSan tree compiles no others
 if(FPGRAY_TSAN)
-  add_executable(test_api_tsan
-    test_thesis_api.cpp
-    test_api_robustness.cpp
-    test_no_silent_wrong_answers.cpp
-    test_device_group.cpp
-    test_card_resources.cpp
-    ../support/embree_oracle.cpp)
+  add_executable(test_api_tsan ${API_THREAD_SUITES} ../support/embree_oracle.cpp)
   target_link_libraries(test_api_tsan PRIVATE fpgray fpgray_test_support embree GTest::gtest_main)
   set_target_properties(test_api_tsan PROPERTIES UNITY_BUILD ON)
   gtest_discover_tests(test_api_tsan DISCOVERY_TIMEOUT 60 PROPERTIES LABELS api)
