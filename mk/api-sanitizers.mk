@@ -5,8 +5,8 @@
 # one Device, the thesis API, device groups): the Embree comparisons add no
 # concurrency and take ten times as long under TSan. The install check is left out: it
 # builds outside programs without the sanitizer runtimes.
-# Cold: the library and test_api built again (for TSan only the four
-# suites' files: test_api_tsan), a few minutes per build on 2 idle cores;
+# Cold: the library and test_api built again (for TSan only the files of
+# the suites it runs: test_api_tsan), a few minutes per build on 2 idle cores;
 # warm: the runs alone, a few minutes each.
 TSAN := $(BUILD)/tsan
 # a 64 MiB in-process card: the sanitizers' allocators touch (TSan) or

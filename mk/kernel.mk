@@ -37,7 +37,8 @@ fuzz-guest: driver-debug vm-prepare
 # How make test shares the 2 cores (scripts/run-tests.sh; scheduling only,
 # each stage's content is its own file's):
 #   TEST_EARLY        the debug kernel, then the fuzzing QEMU, built at
-#                     nice 10 from the start
+#                     nice 10 from the start (the fuzzing QEMU lower
+#                     still: mk/fuzz.mk)
 #   TEST_AFTER_BUILD  pbrt, built at nice 10 once libfpgray is built
 #   TEST_POOL         the guest stages (and test-pbrt and test-kd-pbrt,
 #                     which need pbrt: as host stages they would build it
