@@ -21,6 +21,10 @@ public:
     // DeviceError with the card's new error bits, Timeout, System.
     virtual void transfer(const Transfer &t) = 0;
     virtual uint32_t read_register(uint32_t word) = 0;
+    // The card's reset counter (FPG_REG_RESETS) right after a transfer
+    // that returned normally. A backend that reads it as part of the
+    // transfer answers without asking the card again.
+    virtual uint32_t resets_after_transfer() { return read_register(FPG_REG_RESETS); }
     // The timing registers' one writable word (FPG_REG_TM_RAY_SELECT);
     // cards without it refuse.
     virtual void write_register(uint32_t, uint32_t)

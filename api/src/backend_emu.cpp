@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The in-process card: emulator/core behind the same transfer contract as
 // the kernel driver, running the same period schedule.
-#include <chrono>
+#include <time.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -42,11 +43,14 @@ const char *schedule_error(int rc)
 
 namespace {
 
+// The card's clock is its watchdog's (a timeout of milliseconds): the
+// coarse monotonic clock, a few ns a read against tens for the precise one
+// on a VM's kvm-clock, read once per DMA period of every transfer.
 uint64_t now_ns()
 {
-    return uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                        std::chrono::steady_clock::now().time_since_epoch())
-                        .count());
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC_COARSE, &ts);
+    return uint64_t(ts.tv_sec) * 1000000000ull + uint64_t(ts.tv_nsec);
 }
 
 // Faults the in-process card can be told to have, so that the library's
@@ -138,20 +142,24 @@ public:
     }
     ~EmuBackend() override { fpg_card_free(card_); }
 
+    // One lock for the whole call (taken again between periods, so that
+    // register reads from other threads get in during a long transfer): a
+    // one-ray call, the thesis' pbrt usage, takes it once.
     void transfer(const Transfer &t) override
     {
+        std::unique_lock<std::mutex> lock(card_lock_);
         fpg_sched s;
         const int rc = fpg_sched_init(&s, t.command, t.read_pattern, t.write_pattern, t.offset,
-                                      reg(FPG_REG_OUTBUF_SIZE));
+                                      fpg_card_read_register(card_, FPG_REG_OUTBUF_SIZE));
         if (rc != FPG_SCHED_OK)
             throw Error(ErrorCode::InvalidArgument, schedule_error(rc));
         if ((s.in_blocks > 1 && !t.src) || (s.out_blocks && !t.dst))
             throw Error(ErrorCode::InvalidArgument, "transfer: null source or destination");
         const auto *src = static_cast<const fpg_block *>(t.src);
         auto *dst = static_cast<fpg_block *>(t.dst);
-        const uint32_t err_before = reg(FPG_REG_ERROR);
+        const uint32_t err_before = fpg_card_read_register(card_, FPG_REG_ERROR);
 
-        inject_reset_fault();
+        inject_reset_fault_locked();
         sent_ = 0;
         fpg_block cmd{};
         cmd.w[0] = t.command;
@@ -159,9 +167,13 @@ public:
         fpg_sched_iter it{};
         fpg_period rd{}, wr{};
         try {
+            bool first = true;
             while (fpg_sched_next(&s, &it, &rd, &wr)) {
-                // one lock per period: register reads from other threads get in
-                std::lock_guard<std::mutex> lock(card_lock_);
+                if (!first) {
+                    lock.unlock();
+                    lock.lock();
+                }
+                first = false;
                 fpg_card_tick(card_, now_ns());
                 if (rd.active)
                     send_period(rd, cmd, src);
@@ -169,15 +181,16 @@ public:
                     receive_period(wr, dst);
             }
         } catch (...) {
+            lock.unlock();
             recover();
             throw;
         }
-        std::unique_lock<std::mutex> lock(card_lock_);
         const uint32_t err = fpg_card_read_register(card_, FPG_REG_ERROR);
         const uint32_t fresh = err & ~err_before & kFatalCardErrors;
         const uint32_t stale = fpg_card_read_register(card_, FPG_REG_FINISHED);
         const bool busy = fpg_card_read_register(card_, FPG_REG_STATUS) &
                           (FPG_STATUS_ACTIVE | FPG_STATUS_PENDING);
+        resets_after_ = fpg_card_read_register(card_, FPG_REG_RESETS);
         if (fresh)
             fpg_card_mmio_write(card_, FPG_REG_OFFSET(FPG_REG_ERROR), fresh);
         if (fresh || stale || busy) {
@@ -195,6 +208,10 @@ public:
                         "transfer left " + std::to_string(stale) +
                             " result blocks unread: write pattern too small for the operation");
     }
+
+    // What the card's reset counter read at the end of the transfer that
+    // just succeeded, under the transfer's own lock (no second one).
+    uint32_t resets_after_transfer() override { return resets_after_; }
 
     uint32_t read_register(uint32_t word) override { return reg(word); }
 
@@ -269,11 +286,10 @@ private:
         }
     }
 
-    void inject_reset_fault()
+    void inject_reset_fault_locked()
     {
         if (!faults_.reset_at || ++transfers_ != faults_.reset_at)
             return;
-        std::lock_guard<std::mutex> lock(card_lock_);
         fpg_card_mmio_write(card_, FPG_RST_RESET, FPG_RESET_KEY);
         (void)fpg_card_mmio_read(card_, FPG_RST_RESET);  // the driver takes the acknowledge
     }
@@ -332,6 +348,7 @@ private:
     EmuFaults faults_;
     uint64_t transfers_ = 0;
     uint64_t sent_ = 0;  // input blocks of the current transfer taken by the card
+    uint32_t resets_after_ = 0;  // FPG_REG_RESETS at the end of the last good transfer
     bool stalled_once_ = false;
     fpg_card *card_ = nullptr;
     std::mutex card_lock_;

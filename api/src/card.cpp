@@ -17,9 +17,10 @@ namespace fpgray {
     throw Error(ErrorCode::SceneLost, why + ": upload the scene again");
 }
 
-bool Card::notice_resets()
+bool Card::notice_resets() { return notice_resets(backend->read_register(FPG_REG_RESETS)); }
+
+bool Card::notice_resets(uint32_t r)
 {
-    const uint32_t r = backend->read_register(FPG_REG_RESETS);
     if (r == resets_seen)
         return false;
     resets_seen = r;
@@ -41,7 +42,7 @@ void Card::transfer(const Transfer &t, const uint64_t *scene_generation)
     // a reset between or during transfers (the driver after another
     // process' timeout, the watchdog) empties every slot: results of this
     // transfer answered an empty slot, so they are refused
-    if (notice_resets() && scene_generation)
+    if (notice_resets(backend->resets_after_transfer()) && scene_generation)
         throw_scene_lost("the card was reset (by the driver, its watchdog or another user)");
 }
 

@@ -75,6 +75,7 @@ struct Card {
 
 private:
     bool notice_resets();  // under transfer_lock
+    bool notice_resets(uint32_t resets_now);
 };
 
 // The process' Card for a device name ("emu...", a device path), opened on

@@ -163,6 +163,25 @@ TEST(NoSilentWrongAnswers, AResetBehindTheLibrarysBackIsAnError)
     EXPECT_FLOAT_EQ(dev.intersect(again, {ray_z(0, 0)})[0].t, 6);
 }
 
+TEST(NoSilentWrongAnswers, AResetDuringTheUploadIsNoticedAndTheUploadRepeated)
+{
+    // the card is reset before the upload's LOAD (transfer 1) or before its
+    // CHGSCN (transfer 2): both transfers succeed on the reset card, so only
+    // the reset counter read after a good transfer shows that the scene is
+    // not there; the upload then runs once more and the rays find it
+    if (!is_emu())
+        GTEST_SKIP() << "the in-process card's fault injection";
+    for (const char *at : {"1", "2"}) {
+        fpgray::Device dev(std::string("emu:fault_reset_at=") + at + ",card=7" + at);
+        fpgray::Scene s = dev.upload(quad_at(4));
+        const std::vector<fpgray::Hit> h = dev.intersect(s, {ray_z(0, 0)});
+        ASSERT_EQ(h.size(), 1u);
+        EXPECT_TRUE(h[0].hit()) << "reset before transfer " << at << ": error " << h[0].error;
+        EXPECT_FLOAT_EQ(h[0].t, 4) << "reset before transfer " << at;
+        EXPECT_EQ(dev.info().resets, 1u) << "reset before transfer " << at;
+    }
+}
+
 TEST(NoSilentWrongAnswers, TheDefaultBatchNeverOutlastsTheDriversTimeout)
 {
     // thesis chapter 5: 0.8 .. 1.3 Mrays/s; the driver's default timeout is
