@@ -8,7 +8,8 @@
 #                     in-process cards on two threads) and in the guest
 #                     (two cards through the driver): rows multi-in-process
 #                     and multi-guest of build/bench/bench.csv; best of 5
-#                     rounds each, at nice -20 (QEMU and its threads too);
+#                     rounds each in-process, 15 in the guest, at nice -20
+#                     (QEMU and its threads too);
 #                     in-process on 512 x 512 camera rays (85k-262k bounce
 #                     rays a call: a renderer's wavefront), in the guest 192^2
 # The in-process group suites run in test-host with the rest of test_api.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "device_ops.hpp"
+#include "group_chunks.hpp"
 
 namespace fpgray {
 namespace detail {
@@ -66,20 +67,6 @@ std::string own_words(const Error &x)
 // written in place so results stay in order.
 constexpr size_t kGroupMinChunk = 1024;
 
-// How large the chunks are, per backend (docs/api.md). A transfer has a
-// fixed cost beside its rays: on the in-process card a call and a wake-up
-// of its worker (microseconds); through fpgray.ko an ioctl, pinning,
-// doorbells, interrupts and two wake-ups (tens of microseconds on a real
-// card, most of a millisecond in a TCG guest, where 1024 rays took about
-// as long to send as to trace). A chunk must be long against that cost,
-// and each card must get several so that the cards finish together.
-struct ChunkRule {
-    size_t min_rays;  // no chunk shorter (but for an even split, below)
-    size_t per_card;  // chunks per card when the call is long enough
-};
-constexpr ChunkRule kInProcessChunks{1024, 8};
-constexpr ChunkRule kKernelChunks{16384, 4};
-
 // A group with a card behind the driver takes the kernel rule.
 const ChunkRule &chunk_rule(const DeviceState &d)
 {
@@ -89,19 +76,11 @@ const ChunkRule &chunk_rule(const DeviceState &d)
     return kInProcessChunks;
 }
 
-// The next chunk of a call of n rays when `left` are not yet taken:
-// left / (cards x per_card) rays (guided self-scheduling: the first chunk
-// is n / (cards x per_card), later ones shrink with what is left, so the
-// cards finish within one short chunk of each other instead of one long
-// one), but at least min_rays, or n split evenly over the cards where that
-// is shorter; at most the batch limit and what is left.
+// The next chunk of a call of n rays when `left` are not yet taken
+// (group_chunks.hpp).
 size_t chunk_rays(const DeviceState &d, size_t n, size_t left, size_t limit)
 {
-    const ChunkRule &r = chunk_rule(d);
-    const size_t cards = d.cards.size();
-    const size_t even = (n + cards - 1) / cards;
-    const size_t chunk = std::max(left / (cards * r.per_card), std::min(r.min_rays, even));
-    return std::max<size_t>(1, std::min({limit, chunk, left}));
+    return group_chunk_rays(chunk_rule(d), d.cards.size(), n, left, limit);
 }
 
 // Claim the next chunk of [0, n) from `next`; false when none is left.

@@ -7,18 +7,25 @@
 # in-process card for all threads ("integer cards" 1); then the library's
 # per-call overhead of the one-ray path from fpgray-synthbench on pbrt's own
 # rays (batch 1 against batch 65536).
-# Two times per render, both without scene loading and tree builds: the
-# wall time of pbrt's "Rendering" progress bar (0.1 s resolution), and the
-# render's CPU time: the process' user + system time times the share of
-# pbrt's own profiler samples (SIGPROF, which ticks with CPU time) that fall
-# in "Integrator::Render()", the card model's traversal included (it runs
-# in the calling thread). (The profiler's printed times are that share of
-# the wall time, not CPU time.) On a machine loaded by other work the wall
-# time mostly measures the load; the CPU time much less, so at 1 thread it
-# is the headline. Best of RUNS (default 3), the three accelerators taking turns
-# within each run so that a change of the machine's load hits them alike;
-# the pixel samples are the thesis' times SPP_SCALE (default 4) so that the
-# renders last seconds; THREADS (default "1 2") the thread counts.
+# Two times per render, both without scene loading and tree builds, both
+# as differences of two whole runs of pbrt: the scene at the thesis' pixel
+# samples times SPP_SCALE (the render measured) and the same scene at the
+# thesis' own pixel samples (the base: parsing, the tree build, the card
+# upload and a render of those few samples). The render's time is the
+# first minus the second, i.e. the time of the (SPP_SCALE - 1) x thesis
+# samples per pixel the first run traces more: its wall time (the
+# process', in ms) and its CPU time (the process' user + system time,
+# getrusage's ms, the card model's traversal included: it runs in the
+# calling thread). Before, the CPU time was the process' time times the
+# share of pbrt's profiler samples in Integrator::Render(): at 100 Hz over
+# renders of a few seconds that share has a sampling error of about 6 %
+# (a few hundred samples), as large as the differences measured, and pbrt's
+# progress bar gives the wall time in 0.5 s steps. On a machine loaded by
+# other work the wall time mostly measures the load, the CPU time much
+# less. Best of RUNS (default 3) for each of the two runs, the
+# accelerators taking turns within each run so that a change of the
+# machine's load hits them alike; SPP_SCALE (default 4, at least 2) makes
+# the renders last seconds; THREADS (default "1 2") the thread counts.
 # Rows of make bench's summary (scripts/bench-row.sh, group pbrt): render
 # wall and CPU time in s of each "fpgray" mode with "kdtree" as the
 # baseline (ratio = fpgray time / kdtree time: 1.25 is 0.8x kdtree's
@@ -44,23 +51,23 @@ mkdir -p "$out"
 rm -f "$bench/rows/pbrt.csv"
 row() { "$repo/scripts/bench-row.sh" "$bench" pbrt pbrt-v3 "$@"; }
 
-render_seconds() {  # FILE THREADS: one run's "WALL CPU" render seconds
-  local log=${1%.pbrt}.log wall cpu
-  local TIMEFORMAT='%U %S' usr_sys
+run_seconds() {  # FILE THREADS: one whole run's "WALL CPU" seconds (ms resolution)
+  local log=${1%.pbrt}.log t0 t1 usr_sys
+  local TIMEFORMAT='%U %S'
+  t0=$(date +%s.%N)
   usr_sys=$( { time "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1; } 2>&1 ) ||
     { tail -n 5 "$log" >&2; exit 1; }
-  wall=$(tr '\r' '\n' < "$log" | sed -n 's/^Rendering: .*(\([0-9.]*\)s).*/\1/p' | tail -n 1)
-  # the profile's first (hierarchical) "Integrator::Render()" line: its share
-  cpu=$(sed -n 's/^    Integrator::Render()  *\([0-9.]*\)% .*/\1/p' "$log" | head -n 1 |
-        awk -v t="$usr_sys" '{ split(t, a, " "); printf "%.2f", $1 / 100 * (a[1] + a[2]) }')
-  [ -n "$wall" ] && [ -n "$cpu" ] || { echo "bench-pbrt: no render time in $log" >&2; exit 1; }
-  echo "$wall $cpu"
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" -v t="$usr_sys" \
+    'BEGIN { split(t, u, " "); printf "%.3f %.3f\n", b - a, u[1] + u[2] }'
 }
 min() { awk -v a="$1" -v b="$2" 'BEGIN { print (b == "" || a < b) ? a : b }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+minus() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a - b }'; }
+[ "$spp_scale" -ge 2 ] || { echo "bench-pbrt: SPP_SCALE must be at least 2 (the render is the difference to 1x)" >&2; exit 2; }
 
 echo "bench-pbrt: load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores"
-echo "render time in s, wall / CPU (pbrt's profiler); speed = kdtree's time / fpgray's"
+echo "render time in s, wall / CPU, of $((spp_scale - 1))x the thesis' pixel samples (a run at ${spp_scale}x minus one at 1x); speed = kdtree's time / fpgray's"
 printf '%-14s %7s %13s' scene threads kdtree
 for m in "${modes[@]}"; do printf ' %15s' "$m"; done
 for m in "${modes[@]}"; do printf ' %15s' "$m speed"; done
@@ -69,28 +76,40 @@ for s in "${scene_list[@]}"; do
   read -r name main size spp integ <<< "$s"
   dir=$out/$name
   mkdir -p "$dir"
-  gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
-       --spp "$((spp * spp_scale))")
-  [ "$integ" = - ] || gen+=(--integrator "$integ")
-  "${gen[@]}" --name kdtree --image "$dir/kdtree.pfm" --accel kdtree 2> /dev/null
-  "${gen[@]}" --name one-ray --image "$dir/one-ray.pfm" --accel fpgray \
-    --accel-param '"string device" "emu"' 2> /dev/null
-  "${gen[@]}" --name batched --image "$dir/batched.pfm" --accel fpgray \
-    --accel-param '"string device" "emu" "string mode" "batched"' 2> /dev/null
+  variant() {  # NAME ACCEL [PARAM]: the render, and its base at the thesis' samples
+    local base_spp full_spp=$((spp * spp_scale)) suffix
+    for base_spp in "$full_spp" "$spp"; do
+      suffix=$([ "$base_spp" = "$full_spp" ] || echo -base)
+      local gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
+                 --spp "$base_spp" --name "$1$suffix" --image "$dir/$1$suffix.pfm" --accel "$2")
+      [ "$integ" = - ] || gen+=(--integrator "$integ")
+      [ -z "${3:-}" ] || gen+=(--accel-param "$3")
+      "${gen[@]}" 2> /dev/null
+    done
+  }
+  variant kdtree kdtree
+  variant one-ray fpgray '"string device" "emu"'
+  variant batched fpgray '"string device" "emu" "string mode" "batched"'
   # one in-process card for every render thread: one card takes one
   # transfer at a time, as the hardware does, so the threads take turns
-  "${gen[@]}" --name one-ray-1card --image "$dir/one-ray-1card.pfm" --accel fpgray \
-    --accel-param '"string device" "emu" "integer cards" 1' 2> /dev/null
-  "${gen[@]}" --name batched-1card --image "$dir/batched-1card.pfm" --accel fpgray \
-    --accel-param '"string device" "emu" "integer cards" 1 "string mode" "batched"' 2> /dev/null
+  variant one-ray-1card fpgray '"string device" "emu" "integer cards" 1'
+  variant batched-1card fpgray \
+    '"string device" "emu" "integer cards" 1 "string mode" "batched"'
   for threads in $threads_list; do
-    declare -A wall=() cpu=()
+    declare -A wall=() cpu=() wall0=() cpu0=()
     for _ in $(seq "$runs"); do
       for a in "${accels[@]}"; do
-        read -r w c < <(render_seconds "$dir/$a.pbrt" "$threads")
+        read -r w c < <(run_seconds "$dir/$a.pbrt" "$threads")
         wall[$a]=$(min "$w" "${wall[$a]:-}")
         cpu[$a]=$(min "$c" "${cpu[$a]:-}")
+        read -r w c < <(run_seconds "$dir/$a-base.pbrt" "$threads")
+        wall0[$a]=$(min "$w" "${wall0[$a]:-}")
+        cpu0[$a]=$(min "$c" "${cpu0[$a]:-}")
       done
+    done
+    for a in "${accels[@]}"; do  # the render: the run at SPP_SCALE x minus the base
+      wall[$a]=$(minus "${wall[$a]}" "${wall0[$a]}")
+      cpu[$a]=$(minus "${cpu[$a]}" "${cpu0[$a]}")
     done
     # speed: kdtree time / fpgray time (1.0 = as fast as pbrt's kdtree)
     printf '%-14s %7s %13s' "$name" "$threads" "${wall[kdtree]} / ${cpu[kdtree]}"
@@ -99,7 +118,7 @@ for s in "${scene_list[@]}"; do
       printf ' %15s' "$(ratio "${wall[kdtree]}" "${wall[$m]}")x / $(ratio "${cpu[kdtree]}" "${cpu[$m]}")x"
     done
     echo
-    case_="$name ${size} $((spp * spp_scale))spp ${threads}thr"
+    case_="$name ${size} $((spp * spp_scale))-${spp}spp ${threads}thr"
     for m in "${modes[@]}"; do
       row "$case_" "render wall time fpgray $m" "${wall[$m]}" s "pbrt kdtree" "${wall[kdtree]}"
       row "$case_" "render CPU time fpgray $m" "${cpu[$m]}" s "pbrt kdtree" "${cpu[kdtree]}"
@@ -113,7 +132,7 @@ for s in "${scene_list[@]}"; do
           { echo "bench-pbrt: $name: $m rendered another image than one-ray" >&2; exit 1; }
       done
     fi
-    unset wall cpu
+    unset wall cpu wall0 cpu0
   done
 done
 

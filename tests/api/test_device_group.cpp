@@ -11,13 +11,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "../../api/src/group_chunks.hpp"
 #include "api_helpers.hpp"
 #include "fpgray/FPGRay.h"
 
@@ -151,6 +154,73 @@ TEST_P(GroupMeshes, EqualsOneCardBitForBitAndEmbree)
 INSTANTIATE_TEST_SUITE_P(Meshes, GroupMeshes,
                          ::testing::Values("stanford-bunny.obj", "sponza-dabrovic.obj"),
                          [](const auto &p) { return scene_param_name(p.param); });
+
+// The chunks a group cuts a call into, claimed one after the other as the
+// cards would take them.
+std::vector<size_t> chunks_of(const fpgray::detail::ChunkRule &rule, size_t cards, size_t n)
+{
+    std::vector<size_t> out;
+    for (size_t left = n; left;) {
+        const size_t c = fpgray::detail::group_chunk_rays(rule, cards, n, left, size_t(1) << 18);
+        if (c == 0 || c > left) {
+            ADD_FAILURE() << "chunk of " << c << " rays with " << left << " left";
+            break;
+        }
+        out.push_back(c);
+        left -= c;
+    }
+    return out;
+}
+
+TEST(DeviceGroup, ACallOfAFewMinimumChunksGoesInEqualSharesToTheCards)
+{
+    // a call that the guided chunks do not reach past the floor (at most
+    // cards x per_card minimum chunks) is cut into equal chunks whose count
+    // is a multiple of the cards, each no longer than the minimum: every
+    // card gets the same number of them when the cards are alike
+    for (const auto &rule : {fpgray::detail::kInProcessChunks, fpgray::detail::kKernelChunks}) {
+        for (size_t cards : {2, 3, 4}) {
+            std::vector<size_t> sizes = {12029, 36864, 48077, 147456};
+            for (size_t k = 1; k <= rule.per_card; ++k)
+                for (long d : {-1L, 0L, 1L, 777L})
+                    sizes.push_back(size_t(long(k * cards * rule.min_rays) + d));
+            for (size_t n : sizes) {
+                if (n > cards * rule.per_card * rule.min_rays)
+                    continue;
+                const std::vector<size_t> c = chunks_of(rule, cards, n);
+                size_t sum = 0, lo = n, hi = 0;
+                for (size_t x : c) {
+                    sum += x;
+                    lo = std::min(lo, x);
+                    hi = std::max(hi, x);
+                }
+                const size_t q = (n + cards * rule.min_rays - 1) / (cards * rule.min_rays);
+                EXPECT_EQ(sum, n);
+                EXPECT_EQ(c.size(), cards * q) << n << " rays, " << cards << " cards";
+                EXPECT_LE(hi, rule.min_rays) << n << " rays, " << cards << " cards";
+                EXPECT_LE(hi - lo, cards * q) << n << " rays, " << cards << " cards";
+            }
+        }
+    }
+    // the case that showed it: 2 cards behind the driver, 48,077 rays were
+    // 16,384 + 16,384 + 15,309, two chunks on one card
+    EXPECT_EQ(chunks_of(fpgray::detail::kKernelChunks, 2, 48077).size(), 4u);
+}
+
+TEST(DeviceGroup, AnyCallIsCutIntoChunksThatCoverItOnce)
+{
+    // long calls too: guided chunks, then the floor, never past the batch limit
+    for (const auto &rule : {fpgray::detail::kInProcessChunks, fpgray::detail::kKernelChunks})
+        for (size_t cards : {1, 2, 3, 8})
+            for (size_t n : {1, 2, 1023, 1024, 1025, 99999, 700001, 4000000}) {
+                size_t sum = 0;
+                for (size_t x : chunks_of(rule, cards, n)) {
+                    sum += x;
+                    EXPECT_LE(x, size_t(1) << 18);
+                }
+                EXPECT_EQ(sum, size_t(n)) << n << " rays, " << cards << " cards";
+            }
+}
 
 TEST(DeviceGroup, KeepsTheOrderOfEveryRay)
 {

@@ -153,6 +153,29 @@ double library(fpgray::Device &dev, const fpgray::Scene &sc, const std::vector<f
     return double(rays.size()) / (cpu_now() - c0);
 }
 
+// The one-ray call alone: a ray that misses the scene's box (the card
+// answers it without a traversal), ns per call, best of five.
+double box_miss_call_ns(fpgray::Device &dev, const fpgray::Scene &sc, const fpgray::Mesh &mesh)
+{
+    float hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+        hi[i % 3] = std::max(hi[i % 3], mesh.positions[i]);
+    // from beyond the box's high corner, away from it
+    const fpgray::Ray miss{{hi[0] + 1, hi[1] + 1, hi[2] + 1}, {1, 1, 1}, 1e30f};
+    fpgray::Hit h;
+    const int calls = 200000;
+    double best = 1e30;
+    for (int run = 0; run < 5; ++run) {
+        const double c0 = cpu_now();
+        for (int i = 0; i < calls; ++i)
+            dev.intersect(sc, &miss, &h, 1);
+        best = std::min(best, (cpu_now() - c0) / calls * 1e9);
+        if (h.hit())
+            throw std::runtime_error("the box-miss ray hit the mesh");
+    }
+    return best;
+}
+
 double embree1(const EmbreeScene &e, const std::vector<TestRay> &rays)
 {
     const double c0 = cpu_now();
@@ -315,6 +338,12 @@ static int run(const std::string &out)
                         1e6 / one_ray, over);
             rows.add({"one-ray call", what + " in-process", "us over the traversal", over, "us",
                       "target", 1.0});
+            if (pass == 0) {
+                const double ns = box_miss_call_ns(dev, sc, mesh);
+                std::printf("  one-ray call alone (a ray that misses the box): %.0f ns per call\n", ns);
+                rows.add({"one-ray call", scene + " box miss in-process", "ns per call (no traversal)",
+                          ns, "ns", "", 0});
+            }
             write_chart(out, name, pass ? "secondary" : "primary", lib, a, e1, e16);
         }
     }

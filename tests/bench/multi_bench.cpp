@@ -10,6 +10,7 @@
 // case ("in-process", "guest").
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -75,7 +76,12 @@ int main(int argc, char **argv)
     const std::string where = argc > 4 ? argv[4] : "in-process";
     const int res = std::getenv("FPGRAY_BENCH_RES") ? std::atoi(std::getenv("FPGRAY_BENCH_RES"))
                                                     : 256;
-    const int rounds = 5;
+    // FPGRAY_BENCH_ROUNDS: more rounds where one round is short against the
+    // host's scheduling noise (the guest: two QEMU device threads and two
+    // TCG vCPUs on the host's cores)
+    const int rounds = std::getenv("FPGRAY_BENCH_ROUNDS")
+                           ? std::max(1, std::atoi(std::getenv("FPGRAY_BENCH_ROUNDS")))
+                           : 5;
     try {
         std::unique_ptr<fpgbench::BenchRows> rows;
         if (bench_dir)
