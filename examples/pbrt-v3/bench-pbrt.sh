@@ -72,21 +72,23 @@ printf '%-14s %7s %13s' scene threads kdtree
 for m in "${modes[@]}"; do printf ' %15s' "$m"; done
 for m in "${modes[@]}"; do printf ' %15s' "$m speed"; done
 echo
+# NAME ACCEL [PARAM]: the scene of this iteration ($main, $size, $spp,
+# $integ, $dir) twice: the render, and its base at the thesis' samples
+variant() {
+  local base_spp full_spp=$((spp * spp_scale)) suffix
+  for base_spp in "$full_spp" "$spp"; do
+    suffix=$([ "$base_spp" = "$full_spp" ] || echo -base)
+    local gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
+               --spp "$base_spp" --name "$1$suffix" --image "$dir/$1$suffix.pfm" --accel "$2")
+    [ "$integ" = - ] || gen+=(--integrator "$integ")
+    [ -z "${3:-}" ] || gen+=(--accel-param "$3")
+    "${gen[@]}" 2> /dev/null
+  done
+}
 for s in "${scene_list[@]}"; do
   read -r name main size spp integ <<< "$s"
   dir=$out/$name
   mkdir -p "$dir"
-  variant() {  # NAME ACCEL [PARAM]: the render, and its base at the thesis' samples
-    local base_spp full_spp=$((spp * spp_scale)) suffix
-    for base_spp in "$full_spp" "$spp"; do
-      suffix=$([ "$base_spp" = "$full_spp" ] || echo -base)
-      local gen=("$here/make-scene-variant.py" --scene "$scenes/$main" --out "$dir" --size "$size"
-                 --spp "$base_spp" --name "$1$suffix" --image "$dir/$1$suffix.pfm" --accel "$2")
-      [ "$integ" = - ] || gen+=(--integrator "$integ")
-      [ -z "${3:-}" ] || gen+=(--accel-param "$3")
-      "${gen[@]}" 2> /dev/null
-    done
-  }
   variant kdtree kdtree
   variant one-ray fpgray '"string device" "emu"'
   variant batched fpgray '"string device" "emu" "string mode" "batched"'
