@@ -112,6 +112,10 @@ for s in "${scene_list[@]}"; do
     for a in "${accels[@]}"; do  # the render: the run at SPP_SCALE x minus the base
       wall[$a]=$(minus "${wall[$a]}" "${wall0[$a]}")
       cpu[$a]=$(minus "${cpu[$a]}" "${cpu0[$a]}")
+      awk -v w="${wall[$a]}" -v c="${cpu[$a]}" 'BEGIN { exit !(w <= 0 || c <= 0) }' &&
+        echo "bench-pbrt: $name, $a, $threads threads: the render took no time beside its" \
+             "base run (wall ${wall[$a]} s, CPU ${cpu[$a]} s): the machine's load is larger" \
+             "than the render; take a larger SPP_SCALE" >&2
     done
     # speed: kdtree time / fpgray time (1.0 = as fast as pbrt's kdtree)
     printf '%-14s %7s %13s' "$name" "$threads" "${wall[kdtree]} / ${cpu[kdtree]}"
