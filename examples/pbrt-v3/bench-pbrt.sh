@@ -113,7 +113,7 @@ for s in "${scene_list[@]}"; do
       wall[$a]=$(minus "${wall[$a]}" "${wall0[$a]}")
       cpu[$a]=$(minus "${cpu[$a]}" "${cpu0[$a]}")
       awk -v w="${wall[$a]}" -v c="${cpu[$a]}" 'BEGIN { exit !(w <= 0 || c <= 0) }' &&
-        echo "bench-pbrt: $name, $a, $threads threads: the render took no time beside its" \
+        echo "bench-pbrt: $name, $a, THREADS=$threads: the render took no time beside its" \
              "base run (wall ${wall[$a]} s, CPU ${cpu[$a]} s): the machine's load is larger" \
              "than the render; take a larger SPP_SCALE" >&2
     done
