@@ -86,6 +86,14 @@ CompiledScene compile_scene(const Mesh &mesh, const BuildOptions &opt)
             if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
                 throw Error(ErrorCode::BadScene,
                             "triangle " + std::to_string(t) + " has a non-finite vertex");
+            // the card's CHGSCN refuses bounds outside +-FPG_COORD_LIMIT
+            // (hw.h): a scene it would not take is refused here, with the
+            // triangle named, not at upload with a bare BAD_SCENE
+            if (!(std::fabs(p[0]) < FPG_COORD_LIMIT) || !(std::fabs(p[1]) < FPG_COORD_LIMIT) ||
+                !(std::fabs(p[2]) < FPG_COORD_LIMIT))
+                throw Error(ErrorCode::BadScene,
+                            "triangle " + std::to_string(t) +
+                                " has a vertex coordinate beyond the card's limit of +-3.4e38");
             b.add(p);
             Vertex v;
             v.x = p[0];

@@ -561,7 +561,8 @@ static void do_chgscn(struct fpg_card *c, const struct fpg_block *unit)
 
 	for (i = 0; i < 3; ++i)
 		if (!(u.world_min[i] <= u.world_max[i]) ||
-		    !(u.world_min[i] > -3.4e38f) || !(u.world_max[i] < 3.4e38f))
+		    !(u.world_min[i] > -FPG_COORD_LIMIT) ||
+		    !(u.world_max[i] < FPG_COORD_LIMIT))
 			ok = 0;
 	if (u.node_base >= c->cfg.ram_lines || u.prim_base >= c->cfg.ram_lines ||
 	    u.primidx_base >= c->cfg.ram_lines || u.root_flags > 3 ||

@@ -386,8 +386,11 @@ struct fpg_load_header {
 };
 
 /* CHGSCN: one 4-block unit per scene slot to configure; the last unit's
- * slot becomes the current slot for rays that do not name one.
+ * slot becomes the current slot for rays that do not name one. Its bounds
+ * must lie strictly inside +-FPG_COORD_LIMIT (so NaN and inf are refused
+ * too), else BAD_SCENE; the scene compiler refuses a vertex outside it.
  */
+#define FPG_COORD_LIMIT          3.4e38f
 struct fpg_chgscn {
 	float world_min[3];      /* bounds of the whole tree */
 	fpg_u32 slot;            /* 0 .. FPG_SCENE_SLOTS-1 */

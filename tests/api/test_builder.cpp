@@ -6,8 +6,11 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <set>
 
+#include "fpgray/fpgray.hpp"
+#include "fpgray/hw.h"
 #include "fpgray/error.hpp"
 #include "fpgray/scene.hpp"
 #include "scenes.hpp"
@@ -152,6 +155,38 @@ TEST(Builder, BrokenMeshesAreRefusedWithTheReason)
     bad_index.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
     bad_index.indices = {0, 1, 7};
     EXPECT_THROW(compile_scene(bad_index), Error);
+}
+
+TEST(Builder, AVertexTheCardsBoundsCannotHoldIsRefusedAtCompileTime)
+{
+    // finite, but past the card's CHGSCN limit (hw.h FPG_COORD_LIMIT, the
+    // data sheet's 6.5): compiled, the card refused the scene with a bare
+    // BAD_SCENE at upload (found by fuzz_scene_compiler; its corpus keeps
+    // the input)
+    const float huge = std::nextafter(std::numeric_limits<float>::max(), 0.0f);
+    ASSERT_FALSE(huge < FPG_COORD_LIMIT);
+    for (int axis = 0; axis < 3; ++axis)
+        for (float v : {huge, -huge}) {
+            Mesh m;
+            m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1};
+            m.indices = {0, 1, 2, 3, 4, 5};
+            m.positions[9 + size_t(axis)] = v;
+            try {
+                compile_scene(m);
+                ADD_FAILURE() << "axis " << axis << " value " << v << " compiled";
+            } catch (const Error &e) {
+                EXPECT_EQ(e.code(), ErrorCode::BadScene);
+                EXPECT_NE(std::string(e.what()).find("triangle 1"), std::string::npos)
+                    << e.what();
+            }
+        }
+    // just inside the limit, the scene compiles and the card takes it
+    Mesh inside;
+    inside.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1};
+    inside.indices = {0, 1, 2, 3, 4, 5};
+    inside.positions[9] = std::nextafter(FPG_COORD_LIMIT, 0.0f);
+    fpgray::Device dev("emu");
+    EXPECT_NO_THROW(dev.upload(compile_scene(inside)));
 }
 
 }  // namespace
