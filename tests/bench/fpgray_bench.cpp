@@ -155,12 +155,11 @@ double library(fpgray::Device &dev, const fpgray::Scene &sc, const std::vector<f
 
 // The one-ray call alone: a ray that misses the scene's box (the card
 // answers it without a traversal), ns per call, best of five.
-double box_miss_call_ns(fpgray::Device &dev, const fpgray::Scene &sc, const fpgray::Mesh &mesh)
+double box_miss_call_ns(fpgray::Device &dev, const fpgray::Scene &sc,
+                        const fpgray::CompiledScene &cs)
 {
-    float hi[3] = {-1e30f, -1e30f, -1e30f};
-    for (size_t i = 0; i < mesh.positions.size(); ++i)
-        hi[i % 3] = std::max(hi[i % 3], mesh.positions[i]);
-    // from beyond the box's high corner, away from it
+    // from beyond the tree's high corner, away from it
+    const float *hi = cs.bounds_max();
     const fpgray::Ray miss{{hi[0] + 1, hi[1] + 1, hi[2] + 1}, {1, 1, 1}, 1e30f};
     fpgray::Hit h;
     const int calls = 200000;
@@ -339,7 +338,7 @@ static int run(const std::string &out)
             rows.add({"one-ray call", what + " in-process", "us over the traversal", over, "us",
                       "target", 1.0});
             if (pass == 0) {
-                const double ns = box_miss_call_ns(dev, sc, mesh);
+                const double ns = box_miss_call_ns(dev, sc, cs);
                 std::printf("  one-ray call alone (a ray that misses the box): %.0f ns per call\n", ns);
                 rows.add({"one-ray call", scene + " box miss in-process", "ns per call (no traversal)",
                           ns, "ns", "", 0});
