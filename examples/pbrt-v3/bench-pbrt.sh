@@ -52,14 +52,11 @@ rm -f "$bench/rows/pbrt.csv"
 row() { "$repo/scripts/bench-row.sh" "$bench" pbrt pbrt-v3 "$@"; }
 
 run_seconds() {  # FILE THREADS: one whole run's "WALL CPU" seconds (ms resolution)
-  local log=${1%.pbrt}.log t0 t1 usr_sys
-  local TIMEFORMAT='%U %S'
-  t0=$(date +%s.%N)
-  usr_sys=$( { time "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1; } 2>&1 ) ||
+  local log=${1%.pbrt}.log times
+  local TIMEFORMAT='%R %U %S'
+  times=$( { time "$pbrt" --nthreads "$2" "$1" > "$log" 2>&1; } 2>&1 ) ||
     { tail -n 5 "$log" >&2; exit 1; }
-  t1=$(date +%s.%N)
-  awk -v a="$t0" -v b="$t1" -v t="$usr_sys" \
-    'BEGIN { split(t, u, " "); printf "%.3f %.3f\n", b - a, u[1] + u[2] }'
+  awk -v t="$times" 'BEGIN { split(t, u, " "); printf "%.3f %.3f\n", u[1], u[2] + u[3] }'
 }
 min() { awk -v a="$1" -v b="$2" 'BEGIN { print (b == "" || a < b) ? a : b }'; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
