@@ -49,7 +49,8 @@ if(FPGRAY_BUILD_TESTS)
 endif()
 
 # fpgray-explore: design exploration on the card's clock (docs/timing.md)
-add_executable(fpgray-explore explore/explore_main.cpp explore/pbrt_scene.cpp)
+add_executable(fpgray-explore explore/explore_main.cpp explore/pbrt_scene.cpp
+  explore/render_threads.cpp)
 target_include_directories(fpgray-explore PRIVATE explore)
 target_link_libraries(fpgray-explore PRIVATE fpgray_examples_common)
 set_target_properties(fpgray-explore PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tools)
@@ -68,8 +69,19 @@ if(FPGRAY_BUILD_TESTS)
   # state and differed)
   add_test(NAME explore_points_start_from_a_fresh_card
     COMMAND sh -c "rm -rf ${_ex}-fresh && mkdir -p ${_ex}-fresh && $<TARGET_FILE:fpgray-dump> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj --size 32x32 --out ${_ex}-fresh >/dev/null && $<TARGET_FILE:fpgray-explore> --mesh ${_ex}-fresh/mesh.bin --rays ${_ex}-fresh/secondary.rays --designs '1ILs;1ILs' --sweep 64 --batches 20 --quiet --csv ${_ex}-fresh/d.csv >/dev/null && test $(wc -l < ${_ex}-fresh/d.csv) -eq 3 && test \"$(sed -n 2p ${_ex}-fresh/d.csv)\" = \"$(sed -n 3p ${_ex}-fresh/d.csv)\"")
+  # --render-threads: one tile keeps the dump's order (the same CSV as
+  # without it), two tiles under two threads change it, no tiles.txt or a
+  # broken one is refused
+  add_test(NAME explore_orders_the_rays_as_render_threads
+    COMMAND sh -c "d=${_ex}-rt && rm -rf $d && mkdir -p $d && $<TARGET_FILE:fpgray-dump> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj --size 32x32 --out $d >/dev/null && x=\"$<TARGET_FILE:fpgray-explore> --mesh $d/mesh.bin --rays $d/secondary.rays --designs 1ILs --sweep 64 --batches 20 --quiet\" && $x --csv $d/plain.csv >/dev/null && printf '0 0 0 0 16 16\\n' > $d/one.txt && $x --render-threads 2 --tiles $d/one.txt --csv $d/one.csv >/dev/null && cmp -s $d/plain.csv $d/one.csv && printf '0 0 0 0 16 16\\n100 0 16 0 32 16\\n' > $d/tiles.txt && $x --render-threads 2 --csv $d/two.csv >/dev/null && ! cmp -s $d/plain.csv $d/two.csv && ! $x --render-threads 2 --tiles $d/none.txt >/dev/null 2>&1 && printf '0 0 0 0 16\\n' > $d/bad.txt && $x --render-threads 2 --tiles $d/bad.txt 2>&1 | grep -q 'bad.txt:1: expected six numbers'")
+  # the hit-rate readings: one batch gives one reading, the last one, so
+  # mean = p10 = p90 = the last reading; over 50 batches p10 <= mean <= p90
+  add_test(NAME explore_hit_rate_readings
+    COMMAND sh -c "d=${_ex}-hit && rm -rf $d && mkdir -p $d && $<TARGET_FILE:fpgray-dump> --mesh ${FPGRAY_SCENES_DIR}/teapot.obj --size 32x32 --out $d >/dev/null && x=\"$<TARGET_FILE:fpgray-explore> --mesh $d/mesh.bin --rays $d/secondary.rays --designs 1Is --sweep 8,64 --quiet\" && $x --batches 1 --csv $d/one.csv >/dev/null && $x --batches 50 --csv $d/many.csv >/dev/null && awk -F, 'NR == 1 { if ($5 != \"hit_rate_pct\" || $11 != \"hit_rate_mean_pct\" || $12 != \"hit_rate_p10_pct\" || $13 != \"hit_rate_p90_pct\") exit 1 } NR > 1 { n++; if ($11 != $5 || $12 != $5 || $13 != $5) exit 1 } END { exit n != 2 }' $d/one.csv && awk -F, 'NR > 1 { n++; if (!($12 <= $11 && $11 <= $13 && $12 >= 0 && $13 <= 100 && $13 > $12)) exit 1 } END { exit n != 2 }' $d/many.csv")
   set_tests_properties(explore_writes_csv_and_plots explore_rejects_bad_input
-    explore_points_start_from_a_fresh_card PROPERTIES LABELS examples)
+    explore_points_start_from_a_fresh_card explore_orders_the_rays_as_render_threads
+    explore_hit_rate_readings
+    PROPERTIES LABELS examples)
 endif()
 
 pkg_check_modules(LIBPCI REQUIRED IMPORTED_TARGET libpci)
@@ -99,6 +111,12 @@ if(FPGRAY_BUILD_TESTS)
   target_link_libraries(test_tools PRIVATE fpgray_test_support fpgray_examples_common GTest::gtest_main)
   add_dependencies(test_tools fpgray-dump fpgray-synthbench fpgray-info fpgray-render hello_thesis)
   gtest_discover_tests(test_tools DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
+  # the render-thread order of a dump's rays, against orders worked by hand
+  add_executable(test_render_threads ${PROJECT_SOURCE_DIR}/tests/examples/test_render_threads.cpp
+    explore/render_threads.cpp)
+  target_include_directories(test_render_threads PRIVATE explore)
+  target_link_libraries(test_render_threads PRIVATE GTest::gtest_main)
+  gtest_discover_tests(test_render_threads DISCOVERY_TIMEOUT 60 PROPERTIES LABELS examples)
   # the gnuplot charts, read back from their SVG
   add_executable(test_plot ${PROJECT_SOURCE_DIR}/tests/examples/test_plot.cpp)
   target_link_libraries(test_plot PRIVATE fpgray_examples_common GTest::gtest_main)

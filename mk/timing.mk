@@ -71,21 +71,29 @@ TEST_STAGES += test-timing
 # the previous at 64 rays/batch; at 1024 every 10th of those batches (the
 # same range of rays, 1/10 of the simulation). About 15 minutes a scene on
 # a loaded 2-core machine.
+# RENDER_THREADS=T: the dumps' rays in the order T pbrt render threads
+# would have asked them (fpgray-explore --render-threads; the thesis' host
+# ran pbrt's default of 16); the CSVs go to pbrt-rtT/.
 PBRT_DUMPS   := $(BUILD)/pbrt/dumps/pbrt-card
 PBRT_DESIGNS := 1Is,1ILs,1IXLs,2Is,1I,1ILSLs,3I
+RENDER_THREADS ?= 1
+PBRT_VALIDATION := $(TIMING_OUT)/pbrt$(if $(filter-out 1,$(RENDER_THREADS)),-rt$(RENDER_THREADS))
 .PHONY: validate-timing-pbrt timing-pbrt-dumps
 validate-timing-pbrt: build
 	@for s in bathroom coffee-splash; do \
 	  test -f $(PBRT_DUMPS)/$$s/intersect.rays || { echo "no $(PBRT_DUMPS)/$$s: make test-pbrt or timing-pbrt-dumps first"; exit 1; }; done
-	mkdir -p $(TIMING_OUT)/pbrt
+	mkdir -p $(PBRT_VALIDATION)
 	for s in bathroom coffee-splash; do \
 	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --render-threads $(RENDER_THREADS) \
 	    --designs $(PBRT_DESIGNS) --sweep 64 --batches 10000 --stride 1 \
-	    --csv $(TIMING_OUT)/pbrt/$$s-64.csv || exit 1; \
+	    --csv $(PBRT_VALIDATION)/$$s-64.csv || exit 1; \
 	  $(EXPLORE) --mesh $(PBRT_DUMPS)/$$s/mesh.bin --rays $(PBRT_DUMPS)/$$s/intersect.rays \
+	    --render-threads $(RENDER_THREADS) \
 	    --designs $(PBRT_DESIGNS) --sweep 1024 --batches 1000 --stride 10 \
-	    --csv $(TIMING_OUT)/pbrt/$$s-1024.csv || exit 1; \
+	    --csv $(PBRT_VALIDATION)/$$s-1024.csv || exit 1; \
 	done
+	scripts/timing-vs-thesis.py $(PBRT_VALIDATION) | tee $(PBRT_VALIDATION)/vs-thesis.md
 
 # Only the two dumps validate-timing-pbrt reads, as make test-pbrt writes
 # them (pbrt-card with pbrt's own kdtree, the thesis' settings, one thread),

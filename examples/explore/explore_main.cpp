@@ -23,6 +23,7 @@
 #include "fpgray/hw.h"
 #include "pbrt_scene.hpp"
 #include "plot.hpp"
+#include "render_threads.hpp"
 
 using namespace fpgex;
 
@@ -44,6 +45,10 @@ const char kUsage[] =
     "  --csv FILE         one row per design and batch size\n"
     "  --plot FILE.png    kr/s plot; FILE-pcie.png and FILE-hit.png beside it\n"
     "  --ray N            operation counts of ray N of a batch of the largest size\n"
+    "  --render-threads T the rays of a one-thread pbrt-fpgray dump in the order\n"
+    "                     T pbrt render threads would ask them (docs/timing.md;\n"
+    "                     1: the dump's order)\n"
+    "  --tiles FILE       the dump's tile marks (default: tiles.txt beside --rays)\n"
     "  --save-mesh FILE   write the (flattened) mesh as RTMESH1 and stop\n"
     "  --quiet\n"
     "  --help\n";
@@ -62,6 +67,10 @@ struct Row {
     size_t batch = 0;
     double kd_krs = 0, pcie_krs = 0, out_krs = 0;
     double hit = 0, latency = 0, cache_lat = 0, ram_lat = 0;
+    // the hit-rate register read after every batch past the first tenth:
+    // its mean and 10th / 90th percentiles (the thesis' figure is one such
+    // reading, after its run)
+    double hit_mean = 0, hit_p10 = 0, hit_p90 = 0;
     uint32_t in_flight = 0;
     uint32_t overflows = 0;  // requests beyond a stalling buffer (data lost on the card)
 };
@@ -123,7 +132,8 @@ std::string with_suffix(const std::string &png, const std::string &suffix)
 
 int main(int argc, char **argv)
 {
-    std::string mesh_file, rays_file, csv, plot_file, save_mesh;
+    std::string mesh_file, rays_file, csv, plot_file, save_mesh, tiles_file;
+    unsigned render_threads = 0;
     std::string designs_arg = "1ILs,2Is";
     std::vector<size_t> sweep;
     uint64_t nbatches = 100, stride = 1;
@@ -152,6 +162,13 @@ int main(int argc, char **argv)
             plot_file = cli.value();
         else if (cli.is("--ray"))
             chosen_ray = long(to_u64(cli, cli.value()));
+        else if (cli.is("--render-threads")) {
+            const uint64_t t = to_u64(cli, cli.value());
+            if (t < 1 || t > 4096)
+                cli.die("--render-threads must be 1 .. 4096");
+            render_threads = unsigned(t);
+        } else if (cli.is("--tiles"))
+            tiles_file = cli.value();
         else if (cli.is("--save-mesh"))
             save_mesh = cli.value();
         else if (cli.is("--quiet"))
@@ -192,6 +209,25 @@ int main(int argc, char **argv)
         RayFile rf = read_rays(rays_file);
         if (rf.records.empty())
             cli.die(rays_file + ": has no rays");
+        if (render_threads > 1) {  // one thread: the dump's own order
+            if (tiles_file.empty()) {
+                const size_t slash = rays_file.rfind('/');
+                tiles_file = (slash == std::string::npos ? std::string()
+                                                         : rays_file.substr(0, slash + 1)) +
+                             "tiles.txt";
+            }
+            const std::vector<size_t> order = render_thread_order(
+                read_tile_starts(tiles_file, rf.records.size()), rf.records.size(),
+                render_threads);
+            std::vector<DumpRecord> reordered;
+            reordered.reserve(order.size());
+            for (size_t i : order)
+                reordered.push_back(rf.records[i]);
+            rf.records = std::move(reordered);
+            if (!quiet)
+                std::printf("rays in the order of %u render threads (tiles: %s)\n",
+                            render_threads, tiles_file.c_str());
+        }
         const size_t n = rf.records.size();
         const size_t bmax = *std::max_element(sweep.begin(), sweep.end());
         // the rays twice over, so that a batch starting anywhere is contiguous
@@ -210,8 +246,9 @@ int main(int argc, char **argv)
         double sim_seconds = 0;
         uint64_t sim_rays = 0;
         if (!quiet)
-            std::printf("\n%-12s %8s %12s %12s %10s %12s %10s\n", "design", "rays/b", "kr/s kdint",
-                        "kr/s +PCIe", "hit %", "latency", "overflows");
+            std::printf("\n%-12s %8s %12s %12s %10s %12s %10s %20s\n", "design", "rays/b",
+                        "kr/s kdint", "kr/s +PCIe", "hit %", "latency", "overflows",
+                        "hit % mean (p10-p90)");
         for (const std::string &design : designs) {
             for (size_t b : sweep) {
                 // a fresh card per point, as a freshly configured FPGA; the
@@ -226,6 +263,7 @@ int main(int argc, char **argv)
                 dev.reset();
                 fpgray::Scene scene = dev.upload(compiled);
                 uint64_t kd = 0, tr = 0;
+                std::vector<double> hit_readings;
                 const uint64_t step = stride ? stride : b;
                 const double s0 = thread_cpu_seconds();
                 for (uint64_t k = 0; k < nbatches; ++k) {
@@ -233,6 +271,8 @@ int main(int argc, char **argv)
                     dev.intersect(scene, &rays[first], hits.data(), b);
                     kd += dev.read_register(FPG_REG_TM_LAST_KD);
                     tr += dev.read_register(FPG_REG_TM_LAST_CYCLES);
+                    if (k >= nbatches / 10)
+                        hit_readings.push_back(dev.read_register(FPG_REG_TM_HIT_AVG) / 100.0);
                 }
                 sim_seconds += thread_cpu_seconds() - s0;
                 sim_rays += nbatches * b;
@@ -244,6 +284,15 @@ int main(int argc, char **argv)
                 r.kd_krs = kd ? double(nbatches * b) / double(kd) * 1e5 : 0;
                 r.pcie_krs = tr ? double(nbatches * b) / double(tr) * 1e5 : 0;
                 r.hit = s.hit_rate_pct;
+                if (!hit_readings.empty()) {
+                    double sum = 0;
+                    for (double h : hit_readings)
+                        sum += h;
+                    r.hit_mean = sum / double(hit_readings.size());
+                    std::sort(hit_readings.begin(), hit_readings.end());
+                    r.hit_p10 = hit_readings[(hit_readings.size() - 1) / 10];
+                    r.hit_p90 = hit_readings[(hit_readings.size() - 1) * 9 / 10];
+                }
                 r.latency = s.raw_latency;
                 r.cache_lat = s.cache_latency;
                 r.ram_lat = s.ram_latency;
@@ -251,8 +300,9 @@ int main(int argc, char **argv)
                 r.overflows = dev.read_register(FPG_REG_TM_OVERFLOWS);
                 rows.push_back(r);
                 if (!quiet)
-                    std::printf("%-12s %8zu %12.1f %12.1f %10.1f %12.1f %10u\n", design.c_str(), b,
-                                r.kd_krs, r.pcie_krs, r.hit, r.latency, r.overflows);
+                    std::printf("%-12s %8zu %12.1f %12.1f %10.1f %12.1f %10u %8.1f (%4.1f-%4.1f)\n",
+                                design.c_str(), b, r.kd_krs, r.pcie_krs, r.hit, r.latency,
+                                r.overflows, r.hit_mean, r.hit_p10, r.hit_p90);
             }
         }
         std::printf("simulated %llu rays in %.2f s of CPU time: %.0f rays/s on one core "
@@ -266,11 +316,13 @@ int main(int argc, char **argv)
                 cli.die("cannot write " + csv);
             f << "design,rays_per_batch,krays_per_s_kdintersect,krays_per_s_with_pcie,"
                  "hit_rate_pct,avg_latency_cycles,cache_latency_cycles,ram_latency_cycles,"
-                 "max_rays_in_flight,overflows\n";
+                 "max_rays_in_flight,overflows,hit_rate_mean_pct,hit_rate_p10_pct,"
+                 "hit_rate_p90_pct\n";
             for (const Row &r : rows)
                 f << '"' << r.design << "\"," << r.batch << ',' << r.kd_krs << ',' << r.pcie_krs
                   << ',' << r.hit << ',' << r.latency << ',' << r.cache_lat << ',' << r.ram_lat
-                  << ',' << r.in_flight << ',' << r.overflows << '\n';
+                  << ',' << r.in_flight << ',' << r.overflows << ',' << r.hit_mean << ','
+                  << r.hit_p10 << ',' << r.hit_p90 << '\n';
             if (!f)
                 cli.die("cannot write " + csv);
         }

@@ -4,7 +4,8 @@
 # pbrt, and pbrt-card whose triangle test computes e0..e2 in double as the
 # card does):
 #   1. render with "fpgray" "string dump": pbrt's own kdtree answers, every
-#      ray and its result go to a DUMP-FORMAT dump (traced order);
+#      ray and its result go to a DUMP-FORMAT dump (traced order), with the
+#      tiles' first rays (tiles.txt, checked by check-tile-marks.py);
 #   2. render with "fpgray" on the in-process card (one ray per call), and
 #      for pbrt-card also in the batched mode (each tile's camera rays in one
 #      call: every camera ray, width x height x spp, answered from a batch,
@@ -44,13 +45,14 @@ run() {  # run NAME LOG command...: PASS/FAIL by exit status, log kept
   if "$@" > "$log" 2>&1; then ok "$name"; else bad "$name (see $log)"; tail -n 5 "$log"; fi
 }
 
-# scene name, main file, size, spp, integrator ("" = the scene's own)
-scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 -"
-            "coffee-splash coffee-splash/splash.pbrt 100x80 2 path")
+# scene name, main file, size, spp, integrator ("-" = the scene's own),
+# camera (pinhole: each camera ray starts at the eye; lens: it does not)
+scene_list=("bathroom bathroom/bathroom.pbrt 120x76 1 - lens"
+            "coffee-splash coffee-splash/splash.pbrt 100x80 2 path pinhole")
 
 for variant in pbrt-card pbrt; do
   for s in "${scene_list[@]}"; do
-    read -r name main size spp integ <<< "$s"
+    read -r name main size spp integ camera <<< "$s"
     dir=$out/$variant/$name
     dump=$dumps/$variant/$name
     rm -rf "$dir" "$dump"
@@ -66,6 +68,10 @@ for variant in pbrt-card pbrt; do
 
     run "$variant $name: render with pbrt's kdtree, dump the rays" "$dir/dump.log" \
       "$bin/$variant" --nthreads 1 "$dir/dump.pbrt"
+    pin=(); [ "$camera" = pinhole ] && pin=(--pinhole)
+    run "$variant $name: the dump's tile marks (tiles.txt) cut it at the tiles" \
+      "$dir/tiles.log" "$here/check-tile-marks.py" --dump "$dump" --size "$size" \
+      --spp "$spp" "${pin[@]}"
     run "$variant $name: render on the in-process card" "$dir/card.log" \
       "$bin/$variant" --nthreads 1 "$dir/card.pbrt"
     grep -h "^fpgray:" "$dir/dump.log" "$dir/card.log" | sed 's/^/  /'

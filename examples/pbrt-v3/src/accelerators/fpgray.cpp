@@ -79,10 +79,13 @@ class RayLog {
                   std::streamsize(records_.size() * sizeof(DumpRecord)));
         return bool(out);
     }
-    size_t Size() const { return records_.size(); }
+    size_t Size() const {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return records_.size();
+    }
 
   private:
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     std::vector<DumpRecord> records_;
 };
 
@@ -199,6 +202,10 @@ class FPGRayAccel : public Aggregate {
     bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool IntersectP(const Ray &ray) const;
     bool Batched() const { return batched_ && !devs_.empty(); }
+    bool Dumping() const { return pbrt_kd_ && dump_owner == this; }
+    // dump mode: a tile starts here (tiles.txt, for fpgray-explore's
+    // --render-threads: which rays belong to which tile)
+    void MarkTile(const Bounds2i &tile) const;
     // batched mode: trace these ahead for this thread's Intersect calls
     void TraceAhead(std::vector<fpgray::Ray> &&rays) const;
 
@@ -206,6 +213,7 @@ class FPGRayAccel : public Aggregate {
     bool CardIntersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const;
     void CardError(uint32_t code) const;
+    void WriteTiles(const std::string &path) const;
     // the card of the calling render thread (pbrt's ThreadIndex), so that
     // no two render threads share one (while there are as many cards)
     size_t MyCard() const {
@@ -226,6 +234,12 @@ class FPGRayAccel : public Aggregate {
     std::string dump_dir_;
     bool batched_ = false;
     mutable RayLog dump_isect_, dump_occl_;
+    struct TileMark {
+        size_t isect, occl;  // the tile's first ray in each dump
+        Bounds2i tile;
+    };
+    mutable std::mutex tiles_mutex_;
+    mutable std::vector<TileMark> tiles_;
     mutable std::mutex err_mutex_;
     mutable uint32_t errors_seen_ = 0;  // bit per fpgray::kRay* code reported
     // this thread's counts (found by serial: an address can be reused by
@@ -371,6 +385,7 @@ FPGRayAccel::~FPGRayAccel() {
         fprintf(stderr, "fpgray: %s %zu intersect and %zu occlusion rays to %s\n",
                 ok ? "wrote" : "FAILED to write", dump_isect_.Size(), dump_occl_.Size(),
                 dump_dir_.c_str());
+        WriteTiles(dump_dir_ + "/tiles.txt");
     }
     Counts n;
     for (const Counts &c : counts_) n.Add(c);
@@ -532,6 +547,25 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
 
 }  // namespace
 
+void FPGRayAccel::MarkTile(const Bounds2i &tile) const {
+    std::lock_guard<std::mutex> lock(tiles_mutex_);
+    tiles_.push_back({dump_isect_.Size(), dump_occl_.Size(), tile});
+}
+
+// One line a tile, in the order the tiles started: its first intersect and
+// occlusion ray (index into intersect.rays, occlusion.rays) and its pixel
+// bounds. Rendered with one thread, a tile's rays are those up to the next
+// tile's first; with several, the rays of the tiles in progress interleave
+// and the marks only say when each tile started.
+void FPGRayAccel::WriteTiles(const std::string &path) const {
+    std::ofstream out(path);
+    out << "# fpgray tiles: first_intersect_ray first_occlusion_ray x0 y0 x1 y1\n";
+    for (const TileMark &m : tiles_)
+        out << m.isect << ' ' << m.occl << ' ' << m.tile.pMin.x << ' ' << m.tile.pMin.y
+            << ' ' << m.tile.pMax.x << ' ' << m.tile.pMax.y << '\n';
+    if (!out) fprintf(stderr, "fpgray: FAILED to write %s\n", path.c_str());
+}
+
 std::shared_ptr<Primitive> CreateFPGRayAccelerator(
     std::vector<std::shared_ptr<Primitive>> prims, const ParamSet &ps) {
     return std::make_shared<FPGRayAccel>(std::move(prims), ps);
@@ -541,7 +575,9 @@ void FPGRayTraceTileCameraRays(const Scene &scene, Sampler &sampler, int seed,
                                const Camera &camera, const Bounds2i &tile,
                                const Bounds2i &pixelBounds, bool tracedIfBlack) {
     const auto *accel = dynamic_cast<const FPGRayAccel *>(scene.GetAggregate());
-    if (!accel || !accel->Batched()) return;
+    if (!accel) return;
+    if (accel->Dumping()) accel->MarkTile(tile);
+    if (!accel->Batched()) return;
     // The integrator's own sequence: StartPixel (also outside pixelBounds,
     // which keeps RNG-based samplers in step), then per sample the camera
     // sample pFilm (2D), time (1D), pLens (2D) and the ray. A global

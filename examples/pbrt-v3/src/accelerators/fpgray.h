@@ -29,7 +29,8 @@ std::shared_ptr<Primitive> CreateFPGRayAccelerator(
 // that is not the next one traced ahead (a bounce ray, or a camera ray a
 // sampler did not repeat) goes to the card alone, so every answer is the
 // one the one-ray mode gives. Does nothing unless the scene's aggregate is
-// an "fpgray" accelerator in batched mode. tracedIfBlack: whether the
+// an "fpgray" accelerator in batched mode, or dumping: then it marks where
+// the tile's rays begin in the dump (tiles.txt). tracedIfBlack: whether the
 // integrator traces a camera ray whose weight is 0 (BDPT does, the
 // SamplerIntegrator does not).
 void FPGRayTraceTileCameraRays(const Scene &scene, Sampler &sampler, int seed,
