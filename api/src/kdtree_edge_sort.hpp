@@ -71,26 +71,28 @@ constexpr ptrdiff_t kPartBlock = 64;
 
 // The loop above from the state lo, hi: every place in [lo, hi) as the input
 // has it; lo[-1] and *hi (unless hi is the end of the whole range) hold
-// edges that stop the scans. hi - lo < 256.
+// edges that stop the scans. hi - lo < 256. Both lists of stops are made in
+// one pass from the left (each edge loaded once, the two counts two
+// independent chains): the k-th stop from the right is the k-th from the
+// end of the right stops listed from the left.
 inline EdgeKey *hoare_partition_tail(EdgeKey *lo, EdgeKey *hi, uint64_t pivot)
 {
     const int m = int(hi - lo);
     uint8_t stop_l[256], stop_r[256];
     int n_l = 0, n_r = 0;
     for (int i = 0; i < m; ++i) {
+        const uint64_t rank = edge_rank(lo[i]);
         stop_l[n_l] = uint8_t(i);
-        n_l += !(edge_rank(lo[i]) < pivot);
-    }
-    for (int i = m - 1; i >= 0; --i) {
+        n_l += !(rank < pivot);
         stop_r[n_r] = uint8_t(i);
-        n_r += !(pivot < edge_rank(lo[i]));
+        n_r += !(pivot < rank);
     }
     const int n = std::min(n_l, n_r);
     int k = 0;
-    for (; k < n && stop_l[k] < stop_r[k]; ++k)
-        std::swap(lo[stop_l[k]], lo[stop_r[k]]);
+    for (; k < n && stop_l[k] < stop_r[n_r - 1 - k]; ++k)
+        std::swap(lo[stop_l[k]], lo[stop_r[n_r - 1 - k]]);
     const int next_l = k < n_l ? stop_l[k] : m;
-    const int last_r = k > 0 ? stop_r[k - 1] : m;
+    const int last_r = k > 0 ? stop_r[n_r - k] : m;
     return lo + std::min(next_l, last_r);
 }
 
