@@ -7,7 +7,8 @@
 # points for hit rates). The hit rate is compared twice: the register's
 # reading after the last batch (what the thesis read, once) and the mean
 # of the readings after every batch past the first tenth, with the 10th to
-# 90th percentile of those readings beside it.
+# 90th percentile of those readings beside it; kdintersect's throughput
+# likewise over every batch and over the last 2048 rays.
 # usage: scripts/timing-vs-thesis.py DIR
 import csv
 import sys
@@ -46,19 +47,29 @@ def main():
     rows = load(sys.argv[1])
     val = lambda k, col: float(rows[k][col])
 
-    for title, ref, col in (("Throughput, kdintersect alone (thesis 5.3.2, kr/s)", KDINT,
-                             "krays_per_s_kdintersect"),
-                            ("Throughput with the PCIe interface (thesis 5.3.2 \"kr/s "
-                             "(software)\")", PCIE, "krays_per_s_with_pcie")):
-        print("#### %s\n\n| scene | design | r/b | thesis | model | diff |\n|---|---|---:|---:|---:|---:|"
-              % title)
-        ok = 0
-        for k, t in ref.items():
-            m = val(k, col)
-            d = m / t - 1
-            ok += abs(d) <= 0.25
-            print("| %s | %s | %d | %.1f | %.1f | %+.0f%% |" % (k[0], k[1], k[2], t, m, 100 * d))
-        print("\nWithin 25%%: %d of %d.\n" % (ok, len(ref)))
+    # kdintersect alone: over every batch, and over the last batches that
+    # hold the last 2048 rays (what the thesis' registers averaged)
+    print("#### Throughput, kdintersect alone (thesis 5.3.2, kr/s)\n\n"
+          "| scene | design | r/b | thesis | model, every batch | diff | model, last 2048 rays "
+          "| diff |\n|---|---|---:|---:|---:|---:|---:|---:|")
+    ok = ok_last = 0
+    for k, t in KDINT.items():
+        m, ml = val(k, "krays_per_s_kdintersect"), val(k, "krays_per_s_kdintersect_last_2048")
+        ok += abs(m / t - 1) <= 0.25
+        ok_last += abs(ml / t - 1) <= 0.25
+        print("| %s | %s | %d | %.1f | %.1f | %+.0f%% | %.1f | %+.0f%% |"
+              % (k[0], k[1], k[2], t, m, 100 * (m / t - 1), ml, 100 * (ml / t - 1)))
+    print("\nWithin 25%%: %d of %d (every batch), %d of %d (last 2048 rays).\n"
+          % (ok, len(KDINT), ok_last, len(KDINT)))
+    print("#### Throughput with the PCIe interface (thesis 5.3.2 \"kr/s (software)\", every "
+          "batch)\n\n| scene | design | r/b | thesis | model | diff |\n|---|---|---:|---:|---:|---:|")
+    ok = 0
+    for k, t in PCIE.items():
+        m = val(k, "krays_per_s_with_pcie")
+        ok += abs(m / t - 1) <= 0.25
+        print("| %s | %s | %d | %.1f | %.1f | %+.0f%% |" % (k[0], k[1], k[2], t, m,
+                                                           100 * (m / t - 1)))
+    print("\nWithin 25%%: %d of %d.\n" % (ok, len(PCIE)))
 
     print("#### Hit rates (thesis 5.3.1, %)\n")
     print("| scene | design | r/b | thesis | model, last reading | diff | model, mean reading "

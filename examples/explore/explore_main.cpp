@@ -71,6 +71,9 @@ struct Row {
     // its mean and 10th / 90th percentiles (the thesis' figure is one such
     // reading, after its run)
     double hit_mean = 0, hit_p10 = 0, hit_p90 = 0;
+    // kdintersect's kr/s over the last batches that hold the last 2048 rays
+    // (the thesis' "s" registers average "the last 2048 rays", 5.3.2)
+    double kd_krs_last = 0;
     uint32_t in_flight = 0;
     uint32_t overflows = 0;  // requests beyond a stalling buffer (data lost on the card)
 };
@@ -264,12 +267,14 @@ int main(int argc, char **argv)
                 fpgray::Scene scene = dev.upload(compiled);
                 uint64_t kd = 0, tr = 0;
                 std::vector<double> hit_readings;
+                std::vector<uint64_t> kd_cycles;  // kdintersect's cycles, batch by batch
                 const uint64_t step = stride ? stride : b;
                 const double s0 = thread_cpu_seconds();
                 for (uint64_t k = 0; k < nbatches; ++k) {
                     const size_t first = size_t((k * step) % n);
                     dev.intersect(scene, &rays[first], hits.data(), b);
-                    kd += dev.read_register(FPG_REG_TM_LAST_KD);
+                    kd_cycles.push_back(dev.read_register(FPG_REG_TM_LAST_KD));
+                    kd += kd_cycles.back();
                     tr += dev.read_register(FPG_REG_TM_LAST_CYCLES);
                     if (k >= nbatches / 10)
                         hit_readings.push_back(dev.read_register(FPG_REG_TM_HIT_AVG) / 100.0);
@@ -284,6 +289,13 @@ int main(int argc, char **argv)
                 r.kd_krs = kd ? double(nbatches * b) / double(kd) * 1e5 : 0;
                 r.pcie_krs = tr ? double(nbatches * b) / double(tr) * 1e5 : 0;
                 r.hit = s.hit_rate_pct;
+                {
+                    const size_t last = std::min(kd_cycles.size(), (2048 + b - 1) / b);
+                    uint64_t c = 0;
+                    for (size_t i = kd_cycles.size() - last; i < kd_cycles.size(); ++i)
+                        c += kd_cycles[i];
+                    r.kd_krs_last = c ? double(last * b) / double(c) * 1e5 : 0;
+                }
                 if (!hit_readings.empty()) {
                     double sum = 0;
                     for (double h : hit_readings)
@@ -317,12 +329,12 @@ int main(int argc, char **argv)
             f << "design,rays_per_batch,krays_per_s_kdintersect,krays_per_s_with_pcie,"
                  "hit_rate_pct,avg_latency_cycles,cache_latency_cycles,ram_latency_cycles,"
                  "max_rays_in_flight,overflows,hit_rate_mean_pct,hit_rate_p10_pct,"
-                 "hit_rate_p90_pct\n";
+                 "hit_rate_p90_pct,krays_per_s_kdintersect_last_2048\n";
             for (const Row &r : rows)
                 f << '"' << r.design << "\"," << r.batch << ',' << r.kd_krs << ',' << r.pcie_krs
                   << ',' << r.hit << ',' << r.latency << ',' << r.cache_lat << ',' << r.ram_lat
                   << ',' << r.in_flight << ',' << r.overflows << ',' << r.hit_mean << ','
-                  << r.hit_p10 << ',' << r.hit_p90 << '\n';
+                  << r.hit_p10 << ',' << r.hit_p90 << ',' << r.kd_krs_last << '\n';
             if (!f)
                 cli.die("cannot write " + csv);
         }

@@ -22,7 +22,8 @@
 // "string dump" "DIR": pbrt's own KdTreeAccel over the same triangles
 // answers instead, and every ray with its result is recorded in
 // DUMP-FORMAT (shared/scenes/DUMP-FORMAT.md) for fpgray-synthbench and
-// pbrt-dump-check.
+// pbrt-dump-check, with where each tile's rays begin (tiles.txt, for
+// fpgray-explore --render-threads).
 
 #include "accelerators/fpgray.h"
 
