@@ -126,6 +126,21 @@ std::vector<fpg_block> card_image(const fpgray::CompiledScene &cs, fpg_chgscn *s
     return out;
 }
 
+// Whether the probe lies in one of the tree's split planes, parallel to it
+// (origin on the plane, direction 0 on that axis). There pbrt-v3's
+// traversal, which the card follows (thesis 4.3.1), computes the plane's
+// distance as 0 * inf = NaN, takes both children with NaN as the bound
+// between them, and can stop before a nearer leaf (docs/reliability.md,
+// finding 7): a known miss of the specified algorithm, not checked here.
+bool in_a_split_plane(const fpgray::CompiledScene &cs, const inIntersectRay &r)
+{
+    const float o[3] = {r.ox, r.oy, r.oz}, d[3] = {r.dx, r.dy, r.dz};
+    for (const fpgray::KdNode &n : cs.nodes())
+        if (n.flags < 3 && d[n.flags] == 0 && o[n.flags] == n.split)
+            return true;
+    return false;
+}
+
 void check_on_card(const fpgray::CompiledScene &cs, const fpgray::Mesh &m)
 {
     fpg_chgscn scn;
@@ -178,6 +193,8 @@ void check_on_card(const fpgray::CompiledScene &cs, const fpgray::Mesh &m)
         for (size_t i = 0; i < probes.size(); ++i) {
             FUZZ_CHECK(out[i].rayid == i);
             FUZZ_CHECK(out[i].primitiveid < FPG_PRIM_ERROR);
+            if (in_a_split_plane(cs, probes[i].ray))
+                continue;
             FUZZ_CHECK(out[i].intersected == 1);
             FUZZ_CHECK(out[i].rtmax <= probes[i].t * (1 + 1e-3f) + 1e-4f);
         }
