@@ -129,8 +129,11 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: %s BENCH_DIR [runs]\n", argv[0]);
+    if (argc < 2 || argv[1][0] == '-') {  // --help, or an option it does not have
+        std::fprintf(stderr,
+                     "usage: %s BENCH_DIR [runs]\n       %s --build bunny|sponza|bathroom "
+                     "THREADS REPEATS\n",
+                     argv[0], argv[0]);
         return 2;
     }
     const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 // fpgray-stack-bench DEVICE...: KdINT throughput per batch size on bunny
 // and sponza secondary rays, each device on the same rays in one run, with
-// ratios against the first device. Run in the guest by make bench with the
+// ratios against the first device, and the one-ray call's own time (the
+// thesis' pbrt-fpgray usage: issue 12's 50 us through driver and QEMU),
+// best and median of single calls. Run in the guest by make bench with the
 // in-process card and /dev/fpgray0 side by side.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -61,6 +64,18 @@ int main(int argc, char **argv)
                 std::fflush(stdout);
             }
             std::printf("\n");
+            // one call of one ray, timed alone, over the first 400 rays
+            std::vector<double> us;
+            for (size_t i = 0; i < std::min<size_t>(400, rays.size()); ++i) {
+                const auto t0 = std::chrono::steady_clock::now();
+                dev.intersect(sc, &rays[i], &hits[i], 1);
+                us.push_back(
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() *
+                    1e6);
+            }
+            std::sort(us.begin(), us.end());
+            std::printf("%-16s one-ray call: best %.1f us, median %.1f us (of %zu)\n", argv[d],
+                        us.front(), us[us.size() / 2], us.size());
         }
     }
     return 0;
