@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -265,7 +266,7 @@ int main(int argc, char **argv)
                 // rows and refresh phase)
                 dev.reset();
                 fpgray::Scene scene = dev.upload(compiled);
-                uint64_t kd = 0, tr = 0;
+                uint64_t tr = 0;
                 std::vector<double> hit_readings;
                 std::vector<uint64_t> kd_cycles;  // kdintersect's cycles, batch by batch
                 const uint64_t step = stride ? stride : b;
@@ -274,7 +275,6 @@ int main(int argc, char **argv)
                     const size_t first = size_t((k * step) % n);
                     dev.intersect(scene, &rays[first], hits.data(), b);
                     kd_cycles.push_back(dev.read_register(FPG_REG_TM_LAST_KD));
-                    kd += kd_cycles.back();
                     tr += dev.read_register(FPG_REG_TM_LAST_CYCLES);
                     if (k >= nbatches / 10)
                         hit_readings.push_back(dev.read_register(FPG_REG_TM_HIT_AVG) / 100.0);
@@ -286,6 +286,8 @@ int main(int argc, char **argv)
                 r.design = design;
                 r.batch = b;
                 // 100 MHz: cycles -> kr/s
+                const uint64_t kd =
+                    std::accumulate(kd_cycles.begin(), kd_cycles.end(), uint64_t(0));
                 r.kd_krs = kd ? double(nbatches * b) / double(kd) * 1e5 : 0;
                 r.pcie_krs = tr ? double(nbatches * b) / double(tr) * 1e5 : 0;
                 r.hit = s.hit_rate_pct;

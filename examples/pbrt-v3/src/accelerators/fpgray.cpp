@@ -203,6 +203,8 @@ class FPGRayAccel : public Aggregate {
     bool Intersect(const Ray &ray, SurfaceInteraction *isect) const;
     bool IntersectP(const Ray &ray) const;
     bool Batched() const { return batched_ && !devs_.empty(); }
+    // the dump mode's accelerator that owns the dump (pbrt_kd_ is made only
+    // when a dump is asked for)
     bool Dumping() const { return pbrt_kd_ && dump_owner == this; }
     // dump mode: a tile starts here (tiles.txt, for fpgray-explore's
     // --render-threads: which rays belong to which tile)
@@ -380,7 +382,7 @@ FPGRayAccel::FPGRayAccel(std::vector<std::shared_ptr<Primitive>> prims,
 }
 
 FPGRayAccel::~FPGRayAccel() {
-    if (!dump_dir_.empty() && pbrt_kd_ && dump_owner == this) {
+    if (Dumping()) {
         const bool ok = dump_isect_.Write(dump_dir_ + "/intersect.rays", 1) &&
                         dump_occl_.Write(dump_dir_ + "/occlusion.rays", 2);
         fprintf(stderr, "fpgray: %s %zu intersect and %zu occlusion rays to %s\n",
@@ -493,7 +495,7 @@ bool FPGRayAccel::DumpIntersect(const Ray &ray, SurfaceInteraction *isect) const
         rec.u = b[1];
         rec.v = b[2];
     }
-    if (!dump_dir_.empty() && dump_owner == this) dump_isect_.Add(rec);
+    if (Dumping()) dump_isect_.Add(rec);
     return hit;
 }
 
@@ -525,7 +527,7 @@ bool FPGRayAccel::IntersectP(const Ray &ray) const {
         bool occluded;
         if (pbrt_kd_) {
             occluded = pbrt_kd_->IntersectP(ray);
-            if (!dump_dir_.empty() && dump_owner == this) {
+            if (Dumping()) {
                 DumpRecord rec = RecordOf(ray);
                 if (occluded) {
                     rec.t = 0;
